@@ -1,0 +1,58 @@
+#pragma once
+/// \file
+/// Wendland C2 kernel (Wendland 1995; the paper's eq. 3):
+///   W(q, h) = α_d (1 − q/2)^4 (2q + 1),  0 ≤ q ≤ 2,  q = r/h,
+/// with α_d = 7/(4π h²) in 2-D and 21/(16π h³) in 3-D. Support radius 2h.
+
+#include <sphmix/kernel/concepts.hpp>
+
+namespace sphmix {
+
+template <int Dim, Scalar T = double>
+  requires SupportedDimension<Dim>
+class WendlandC2 {
+ public:
+  static constexpr int dim = Dim;
+  using scalar_type = T;
+
+  /// \param h smoothing length [m], > 0.
+  explicit WendlandC2(T h) : h_(h), inv_h_(T(1) / h), alpha_(normalisation(h)) {}
+
+  [[nodiscard]] T h() const { return h_; }
+  [[nodiscard]] T support_radius() const { return T(2) * h_; }
+
+  [[nodiscard]] T value(T r) const {
+    const T q = r * inv_h_;
+    if (q >= T(2)) return T(0);
+    const T a = T(1) - T(0.5) * q;
+    const T a2 = a * a;
+    return alpha_ * a2 * a2 * (T(2) * q + T(1));
+  }
+
+  /// dW/dr = α_d · (−5 q (1 − q/2)^3) / h.
+  [[nodiscard]] T dW_dr(T r) const {
+    const T q = r * inv_h_;
+    if (q >= T(2)) return T(0);
+    const T a = T(1) - T(0.5) * q;
+    return alpha_ * T(-5) * q * a * a * a * inv_h_;
+  }
+
+  [[nodiscard]] Vec<Dim, T> gradient(const Vec<Dim, T>& xij, T r) const {
+    return detail::radial_gradient<Dim, T>(dW_dr(r), xij, r);
+  }
+
+ private:
+  static T normalisation(T h) {
+    if constexpr (Dim == 2) {
+      return T(7) / (T(4) * detail::pi<T> * h * h);
+    } else {
+      return T(21) / (T(16) * detail::pi<T> * h * h * h);
+    }
+  }
+
+  T h_;
+  T inv_h_;
+  T alpha_;
+};
+
+}  // namespace sphmix

@@ -1,0 +1,24 @@
+find_package(Catch2 2.13 REQUIRED)
+
+# One Catch2 executable per area, mirroring include/sphmix/<area>/.
+function(sphmix_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE sphmix::sphmix sphmix_warnings Catch2::Catch2WithMain)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}")
+endfunction()
+
+sphmix_add_test(test_kernel SOURCES kernel/test_kernels.cpp LABELS unit)
+sphmix_add_test(test_particles SOURCES particles/test_particle_set.cpp LABELS unit)
+sphmix_add_test(test_neighbour SOURCES neighbour/test_neighbour_search.cpp LABELS unit)
+sphmix_add_test(test_operators SOURCES operators/test_operators.cpp LABELS unit)
+sphmix_add_test(test_parallel SOURCES parallel/test_determinism.cpp LABELS unit)
+sphmix_add_test(test_concepts SOURCES core/test_concepts.cpp LABELS unit)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/meta/CMakeLists.txt)
+  add_subdirectory(meta)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/physics/CMakeLists.txt)
+  add_subdirectory(physics)
+endif()

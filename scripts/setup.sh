@@ -6,7 +6,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build g++ clang-14 libomp-14-dev libclang-rt-14-dev
-  clang-format clang-tidy
+  clang-format clang-format-16 clang-tidy
   libeigen3-dev catch2 libbenchmark-dev libnanoflann-dev
   libtomlplusplus-dev libcli11-dev libfmt-dev
   gnuplot-nox

@@ -11,18 +11,53 @@
 ///
 /// Queries may come from any point set (soil → water, water → wall, halo copies included):
 /// points outside the box simply see fewer cells.
+///
+/// Performance notes (see docs/performance.md):
+///  - The sorted copy of the positions is stored one coordinate array per axis, and a query
+///    tests each row of cells in blocks: squared distances first (a loop the compiler
+///    vectorises), then a branch-free compaction of the hits, then the callbacks. The
+///    in/out test is unpredictable (a third of the candidates are neighbours in 2-D), so a
+///    branch per candidate would cost a misprediction every few candidates.
+///  - The build runs in parallel: each thread bins a contiguous chunk of the particles into
+///    its own histogram, and the scatter gives thread t's particles the slots after those of
+///    threads < t in each cell. The result is exactly the serial stable counting sort, for any
+///    thread count.
 
 #include <sphmix/neighbour/concepts.hpp>
 #include <sphmix/parallel/for_each.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace sphmix {
+
+namespace detail {
+/// √v for v ≥ 0, correctly rounded like std::sqrt. On SSE2 it is the bare instruction: without
+/// the errno path of std::sqrt (a library call for negative v) the compiler can keep a
+/// callback's state in registers across calls, and drop the root when the callback ignores r.
+template <class T>
+inline T sqrt_nonnegative(T v) {
+#if defined(__SSE2__)
+  if constexpr (std::is_same_v<T, double>) {
+    const __m128d x = _mm_set_sd(v);
+    return _mm_cvtsd_f64(_mm_sqrt_sd(x, x));
+  } else if constexpr (std::is_same_v<T, float>) {
+    return _mm_cvtss_f32(_mm_sqrt_ss(_mm_set_ss(v)));
+  }
+#endif
+  return std::sqrt(v);
+}
+}  // namespace detail
 
 template <int Dim, Scalar T = double>
   requires SupportedDimension<Dim>
@@ -51,23 +86,47 @@ class CellList {
   void build(const std::vector<vector_type>& x) {
     const index_t n = x.size();
     index_.resize(n);
-    sorted_x_.resize(n);
+    for (auto& s : sorted_) s.resize(n);
     cell_of_.resize(n);
     if (n == 0) {
       start_.assign(1, 0);
       for (int d = 0; d < Dim; ++d) ncell_[d] = 0;
       return;
     }
-    vector_type lo = x[0];
-    vector_type hi = x[0];
-    for (index_t i = 0; i < n; ++i) {
-      if (!x[i].allFinite()) {
-        std::ostringstream msg;
-        msg << "CellList::build: position of particle " << i << " is not finite";
-        throw std::runtime_error(msg.str());
+
+    // Bounding box and finiteness, one chunk of particles per thread. Min and max are exact,
+    // so the box does not depend on the split; the first bad particle is reported.
+    index_t chunks = std::min<index_t>(static_cast<index_t>(std::max(max_threads(), 1)), (n + kMinChunk - 1) / kMinChunk);
+    std::vector<vector_type> chunk_lo(chunks, x[0]);
+    std::vector<vector_type> chunk_hi(chunks, x[0]);
+    std::vector<index_t> chunk_bad(chunks, n);
+    parallel_for(chunks, [&](index_t t) {
+      const index_t b = chunk_begin(t, chunks, n);
+      const index_t e = chunk_begin(t + 1, chunks, n);
+      vector_type lo = x[b];
+      vector_type hi = x[b];
+      for (index_t i = b; i < e; ++i) {
+        if (!x[i].allFinite()) {
+          chunk_bad[t] = i;
+          break;
+        }
+        lo = lo.cwiseMin(x[i]);
+        hi = hi.cwiseMax(x[i]);
       }
-      lo = lo.cwiseMin(x[i]);
-      hi = hi.cwiseMax(x[i]);
+      chunk_lo[t] = lo;
+      chunk_hi[t] = hi;
+    });
+    const index_t bad = *std::min_element(chunk_bad.begin(), chunk_bad.end());
+    if (bad < n) {
+      std::ostringstream msg;
+      msg << "CellList::build: position of particle " << bad << " is not finite";
+      throw std::runtime_error(msg.str());
+    }
+    vector_type lo = chunk_lo[0];
+    vector_type hi = chunk_hi[0];
+    for (index_t t = 1; t < chunks; ++t) {
+      lo = lo.cwiseMin(chunk_lo[t]);
+      hi = hi.cwiseMax(chunk_hi[t]);
     }
     lo_ = lo;
     std::size_t total = 1;
@@ -86,15 +145,45 @@ class CellList {
     stride_[0] = 1;
     for (int d = 1; d < Dim; ++d) stride_[d] = stride_[d - 1] * ncell_[d - 1];
 
-    parallel_for(n, [&](index_t i) { cell_of_[i] = linear_cell(cell_coords(x[i])); });
-
-    // Counting sort by cell: counts, exclusive prefix sum, stable scatter.
-    start_.assign(total + 1, 0);
-    for (index_t i = 0; i < n; ++i) ++start_[cell_of_[i] + 1];
-    for (std::size_t c = 0; c < total; ++c) start_[c + 1] += start_[c];
-    fill_.assign(start_.begin(), start_.end() - 1);
-    for (index_t i = 0; i < n; ++i) index_[fill_[cell_of_[i]]++] = i;
-    parallel_for(n, [&](index_t k) { sorted_x_[k] = x[index_[k]]; });
+    // Counting sort by cell. One histogram per chunk, unless the grid is so sparse that the
+    // histograms would outweigh the particles.
+    while (chunks > 1 && chunks * total > 4 * n + 4096) --chunks;
+    counts_.resize(chunks * total);
+    parallel_for(chunks, [&](index_t t) {
+      index_t* count = counts_.data() + t * total;
+      std::fill(count, count + total, index_t(0));
+      const index_t e = chunk_begin(t + 1, chunks, n);
+      for (index_t i = chunk_begin(t, chunks, n); i < e; ++i) {
+        const std::size_t c = linear_cell(cell_coords(x[i]));
+        cell_of_[i] = c;
+        ++count[c];
+      }
+    });
+    // Exclusive prefix sum over (cell, chunk): start_[c] is the first slot of cell c, and
+    // counts_ becomes each chunk's first slot in each cell.
+    start_.resize(total + 1);
+    index_t running = 0;
+    for (std::size_t c = 0; c < total; ++c) {
+      start_[c] = running;
+      for (index_t t = 0; t < chunks; ++t) {
+        index_t& slot = counts_[t * total + c];
+        const index_t k = slot;
+        slot = running;
+        running += k;
+      }
+    }
+    start_[total] = running;
+    // Stable scatter of each chunk into its slots.
+    parallel_for(chunks, [&](index_t t) {
+      index_t* next = counts_.data() + t * total;
+      const index_t e = chunk_begin(t + 1, chunks, n);
+      for (index_t i = chunk_begin(t, chunks, n); i < e; ++i) index_[next[cell_of_[i]]++] = i;
+    });
+    // Sorted coordinates: a gather, so that every thread writes its own contiguous range.
+    parallel_for(n, [&](index_t k) {
+      const vector_type& p = x[index_[k]];
+      for (int d = 0; d < Dim; ++d) sorted_[d][k] = p[d];
+    });
   }
 
   /// Calls f(j, x_ij, r) for every built particle j with r = |x − x_j| < radius(), where
@@ -102,31 +191,54 @@ class CellList {
   template <class F>
   void for_each_neighbour(const vector_type& x, F&& f) const {
     if (index_.empty()) return;
+    // Position in cell units, its cell, and the gaps (in cell units) to the cells below and
+    // above on each axis, shrunk by an allowance for rounding in the cell arithmetic.
     std::array<long, Dim> c{};
-    for (int d = 0; d < Dim; ++d) c[d] = static_cast<long>(std::floor((x[d] - lo_[d]) * inv_cell_));
+    std::array<T, Dim> gap_lo{};
+    std::array<T, Dim> gap_hi{};
+    for (int d = 0; d < Dim; ++d) {
+      const T v = (x[d] - lo_[d]) * inv_cell_;
+      c[d] = query_cell(v, ncell_[d]);
+      const T frac = v - static_cast<T>(c[d]);
+      const T slack = T(8) * std::numeric_limits<T>::epsilon() * (std::abs(v) + T(1));
+      gap_lo[d] = std::max(frac - slack, T(0));
+      gap_hi[d] = std::max(T(1) - frac - slack, T(0));
+    }
     // Cells [c-1, c+1] on each axis, clamped to the grid; along x they are contiguous.
     const long x0 = std::max(c[0] - 1, 0L);
     const long x1 = std::min(c[0] + 1, ncell_[0] - 1);
     if (x0 > x1) return;
     const T r2max = radius_ * radius_;
-    auto visit_row = [&](long row_base) {
-      const index_t b = start_[static_cast<std::size_t>(row_base + x0)];
-      const index_t e = start_[static_cast<std::size_t>(row_base + x1 + 1)];
-      for (index_t k = b; k < e; ++k) {
-        const vector_type d = x - sorted_x_[k];
-        const T r2 = d.squaredNorm();
-        if (r2 < r2max) f(index_[k], d, std::sqrt(r2));
-      }
+    auto gap = [&](int d, long k) { return k < c[d] ? gap_lo[d] : (k > c[d] ? gap_hi[d] : T(0)); };
+    // One row of cells along x. `reach` is what is left of the (cell-unit) radius squared
+    // after the gaps on the other axes; cells at either end that lie beyond it are skipped.
+    // The cell edge exceeds the radius, so a gap² ≥ reach (of 1) cannot hide a neighbour.
+    auto visit_row = [&](long row_base, T reach) {
+      if (!(reach > T(0))) return;
+      long a = x0;
+      long b = x1;
+      if (a < c[0] && gap_lo[0] * gap_lo[0] >= reach) ++a;
+      if (b > c[0] && gap_hi[0] * gap_hi[0] >= reach) --b;
+      if (a > b) return;
+      visit_range(start_[static_cast<std::size_t>(row_base + a)], start_[static_cast<std::size_t>(row_base + b + 1)], x,
+                  r2max, f);
     };
     const long y0 = std::max(c[1] - 1, 0L);
     const long y1 = std::min(c[1] + 1, ncell_[1] - 1);
     if constexpr (Dim == 2) {
-      for (long y = y0; y <= y1; ++y) visit_row(y * stride_[1]);
+      for (long y = y0; y <= y1; ++y) {
+        const T gy = gap(1, y);
+        visit_row(y * stride_[1], T(1) - gy * gy);
+      }
     } else {
       const long z0 = std::max(c[2] - 1, 0L);
       const long z1 = std::min(c[2] + 1, ncell_[2] - 1);
       for (long z = z0; z <= z1; ++z) {
-        for (long y = y0; y <= y1; ++y) visit_row(z * stride_[2] + y * stride_[1]);
+        const T gz = gap(2, z);
+        for (long y = y0; y <= y1; ++y) {
+          const T gy = gap(1, y);
+          visit_row(z * stride_[2] + y * stride_[1], T(1) - gz * gz - gy * gy);
+        }
       }
     }
   }
@@ -136,7 +248,68 @@ class CellList {
   [[nodiscard]] const std::vector<index_t>& order() const { return index_; }
 
  private:
+  /// Particles per build chunk below which another thread is not worth waking.
+  static constexpr index_t kMinChunk = 16384;
+  /// Candidates tested per block of a query.
+  static constexpr index_t kBlock = 64;
+
   static std::size_t max_cells(index_t n) { return std::max<std::size_t>(64 * n, std::size_t(1) << 22); }
+
+  static index_t chunk_begin(index_t t, index_t chunks, index_t n) { return n / chunks * t + std::min(t, n % chunks); }
+
+  /// floor(v) for a query coordinate in cell units, saturated to [-2, n + 1] (NaN gives -2):
+  /// anything beyond the first cell outside the grid sees no cell at all.
+  static long query_cell(T v, long n) {
+    if (!(v > T(-2))) return -2;
+    if (!(v < static_cast<T>(n + 1))) return n + 1;
+    const long k = static_cast<long>(v);  // truncates towards zero
+    return static_cast<T>(k) > v ? k - 1 : k;
+  }
+
+  /// Visits the built particles in slots [b, e) that lie within the radius of x, in slot order.
+  template <class F>
+  void visit_range(index_t b, index_t e, const vector_type& x, T r2max, F& f) const {
+    std::array<const T*, Dim> s{};
+    for (int d = 0; d < Dim; ++d) s[d] = sorted_[d].data();
+    // The block test may sum the squares in another order than Eigen's squaredNorm(), which
+    // gives the callback's r. So it lets through candidates up to a few ulps beyond the
+    // radius, and the few hits within those ulps of it are tested again exactly: the visits
+    // are exactly those with squaredNorm() < radius², as with a plain loop.
+    constexpr T kUlps = T(8) * std::numeric_limits<T>::epsilon();
+    const T r2loose = r2max * (T(1) + kUlps);
+    const T r2sure = r2max * (T(1) - kUlps);
+    T r2[kBlock];
+    unsigned hit[kBlock];
+    while (b < e) {
+      const index_t m = std::min(kBlock, e - b);
+      for (index_t i = 0; i < m; ++i) {  // vectorised
+        T sum = T(0);
+        for (int d = 0; d < Dim; ++d) {
+          const T dd = x[d] - s[d][b + i];
+          sum += dd * dd;
+        }
+        r2[i] = sum;
+      }
+      unsigned hits = 0;
+      for (index_t i = 0; i < m; ++i) {  // branch-free compaction
+        hit[hits] = static_cast<unsigned>(i);
+        hits += r2[i] < r2loose ? 1u : 0u;
+      }
+      for (unsigned h = 0; h < hits; ++h) {
+        const index_t k = b + hit[h];
+        vector_type xij;
+        for (int d = 0; d < Dim; ++d) xij[d] = x[d] - s[d][k];
+        const vector_type& cxij = xij;
+        if (r2[hit[h]] < r2sure) {
+          f(index_[k], cxij, detail::sqrt_nonnegative(cxij.squaredNorm()));
+        } else {  // within a few ulps of the radius
+          const T rr = cxij.squaredNorm();
+          if (rr < r2max) f(index_[k], cxij, detail::sqrt_nonnegative(rr));
+        }
+      }
+      b += m;
+    }
+  }
 
   std::array<long, Dim> cell_coords(const vector_type& x) const {
     std::array<long, Dim> c{};
@@ -158,11 +331,11 @@ class CellList {
   vector_type lo_ = vector_type::Zero();
   std::array<long, Dim> ncell_{};
   std::array<long, Dim> stride_{};
-  std::vector<index_t> start_;
-  std::vector<index_t> fill_;
-  std::vector<index_t> index_;
-  std::vector<std::size_t> cell_of_;
-  std::vector<vector_type> sorted_x_;
+  std::vector<index_t> start_;                  ///< first slot of each cell, and the total
+  std::vector<index_t> counts_;                 ///< per-chunk histograms, then next slots
+  std::vector<index_t> index_;                  ///< particle in each slot: order()
+  std::vector<std::size_t> cell_of_;            ///< cell of each particle
+  std::array<std::vector<T>, Dim> sorted_;      ///< coordinates in slot order, one array per axis
 };
 
 }  // namespace sphmix

@@ -16,6 +16,7 @@
 
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <type_traits>
@@ -105,15 +106,18 @@ void interpolate(const K& kernel, const S& search, const std::vector<Vec<K::dim,
 /// Kernel-gradient correction matrices L_i = [Σ_j V_j ∇_i W_ij ⊗ (x_j − x_i)]⁻¹ (Bonet & Lok
 /// 1999). With them the difference-form gradient is exact for linear fields at any point whose
 /// neighbours span the space. Where the moment matrix is near-singular (|det| below
-/// `min_det` of its interior value, e.g. an isolated particle) L = I is kept instead.
+/// `min_det`, e.g. an isolated particle) L = I is kept instead. Only the first `count` targets
+/// are computed (all by default), so that halo copies can be skipped.
 template <SmoothingKernel K, NeighbourSearch S>
 void correction_matrices(const K& kernel, const S& search, const std::vector<Vec<K::dim, typename K::scalar_type>>& x_target,
                          const std::vector<typename K::scalar_type>& volume, std::vector<Mat<K::dim, typename K::scalar_type>>& out,
-                         typename K::scalar_type min_det = typename K::scalar_type(1e-3)) {
+                         typename K::scalar_type min_det = typename K::scalar_type(1e-3),
+                         index_t count = static_cast<index_t>(-1)) {
   using T = typename K::scalar_type;
   constexpr int D = K::dim;
-  out.resize(x_target.size());
-  parallel_for(x_target.size(), [&](index_t i) {
+  const index_t n = std::min(count, x_target.size());
+  out.resize(n);
+  parallel_for(n, [&](index_t i) {
     Mat<D, T> m = Mat<D, T>::Zero();
     search.for_each_neighbour(x_target[i], [&](index_t j, const Vec<D, T>& xij, T r) {
       m.noalias() -= volume[j] * kernel.gradient(xij, r) * xij.transpose();

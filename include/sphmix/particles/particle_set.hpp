@@ -91,6 +91,17 @@ class ParticleSet {
   /// zero until the caller fills them.
   index_t add_halo(global_id_t id, const vector_type& position) { return append(id, position); }
 
+  /// Appends a halo copy of particle `src` with every field equal, then moved to `position`.
+  index_t add_halo_copy(index_t src, const vector_type& position) {
+    for_each_column([src](auto& c) {
+      const auto value = c[src];  // copy first: push_back may reallocate
+      c.push_back(value);
+    });
+    const index_t i = size() - 1;
+    get<field::Position>(i) = position;
+    return i;
+  }
+
   /// Drops every halo copy.
   void clear_halo() {
     for_each_column([this](auto& c) { c.resize(owned_); });

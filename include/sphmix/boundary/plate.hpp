@@ -1,0 +1,242 @@
+#pragma once
+/// \file
+/// A rigid plane plate in frictional sliding contact with the particles (Wang et al. 2013,
+/// 2014; the paper's eq. 26–28), optionally servo-controlled to a target stress (eq. 29–30),
+/// optionally porous (drained): it then pushes only the soil skeleton and lets water through at
+/// zero excess pore pressure, removing water that has passed it and accounting for it.
+///
+/// How d₀ and G are computed in the step: at the corrector, after the velocity kick, each
+/// particle's end-of-step position is predicted as x* = x_n + Δt (v_n + v*)/2 and the plate
+/// is moved to its end-of-step position. G is the vector from x* to its foot on the plate
+/// plane, so G·n = −(x* − x_plate)·n with n the plate normal pointing into the material, and
+/// d₀ is the contact distance (half a particle spacing: a particle's own extent). A particle
+/// is in contact when d₀ + G·n > 0; the normal force F_n = (1 − ς) 2m/Δt² (d₀ + G·n) n
+/// removes the fraction (1 − ς) of that penetration within the step (x_{n+1} − x_n =
+/// Δt v_n + Δt²/(2m) F). The trial tangential force F′_τ = −2m/Δt² Δu_τ (Δu the step's
+/// displacement relative to the plate) would stop sliding; Coulomb's law caps it at ξ|F_n|.
+/// The reaction −ΣF acts on the plate; σ_m = Σ F_n·n / A is its measured stress. Used inside
+/// a GhostBox the plate is also a mirror plane, and the force its ghosts exert on the owned
+/// particles (the traction the plate transmits through the kernel) is added to σ_m.
+///
+/// Servo (eq. 29): the plate moves along n (into the material) with v = α_cs A Δt/(2 Σm) (σ_g − σ_m), Σm the mass
+/// of the particles in contact (or within one spacing of the plate when none touch yet).
+
+#include <sphmix/boundary/mirror_wall.hpp>
+#include <sphmix/physics/mixture.hpp>
+
+#include <cmath>
+#include <functional>
+#include <vector>
+
+namespace sphmix {
+
+/// One row of a plate's history, recorded every step.
+template <class T>
+struct PlateRecord {
+  T time;
+  T stress;        ///< measured σ_m [Pa], compressive positive
+  T target;        ///< σ_g [Pa]
+  T displacement;  ///< plate displacement along n (into the material) since the start [m]
+  T velocity;      ///< plate velocity along n [m/s]
+};
+
+template <int Dim, Scalar T = double>
+class Plate {
+ public:
+  static constexpr const char* name = "contact plate";
+
+  struct Options {
+    Vec<Dim, T> point = Vec<Dim, T>::Zero();   ///< a point of the plate plane [m]
+    Vec<Dim, T> normal = Vec<Dim, T>::UnitY(); ///< unit normal pointing into the material
+    T area = T(1);           ///< contact area A [m² in 3-D, m per metre in 2-D]
+    T contact_distance = T(0.25);  ///< d₀ [m], usually Δd/2
+    T penetration_factor = T(0.01);  ///< ς ∈ [0, 1)
+    T friction = T(0);       ///< ξ (Coulomb)
+    bool porous = false;     ///< drained: acts on soil only, water passes and is removed
+    bool servo = false;      ///< servo-controlled along the normal
+    T servo_gain = T(0.01);  ///< α_cs
+    std::function<T(T)> target = [](T) { return T(0); };  ///< σ_g(t) [Pa], compressive positive
+    Vec<Dim, T> velocity = Vec<Dim, T>::Zero();  ///< prescribed velocity when not servo
+  };
+
+  explicit Plate(Options o) : o_(std::move(o)) {
+    o_.normal.normalize();
+    if (!(o_.penetration_factor >= T(0) && o_.penetration_factor < T(1))) {
+      throw std::invalid_argument("Plate: the penetration factor must be in [0, 1)");
+    }
+    origin_ = o_.point;
+  }
+
+  [[nodiscard]] const Options& options() const { return o_; }
+  [[nodiscard]] const Vec<Dim, T>& point() const { return o_.point; }
+  [[nodiscard]] const std::vector<PlateRecord<T>>& history() const { return history_; }
+  /// Force of the particles on the plate in the last step [N, or N/m in 2-D].
+  [[nodiscard]] const Vec<Dim, T>& reaction() const { return reaction_; }
+  [[nodiscard]] T measured_stress() const { return stress_; }
+  /// Velocity of the plate during the last step.
+  [[nodiscard]] const Vec<Dim, T>& velocity() const { return velocity_; }
+
+  /// The plate as a mirror plane for ghost particles.
+  [[nodiscard]] WallPlane<Dim, T> ghost_plane() const { return {o_.point, o_.normal, velocity_, o_.porous}; }
+
+  /// Force that the plate's ghosts (halo particles made through plane bit `bit`) exert on the
+  /// owned particles through the stress and pressure pair terms, from the current fields.
+  template <class M>
+  void measure_ghost_force(const M& m, unsigned bit) {
+    using vec = Vec<Dim, T>;
+    vec total = vec::Zero();
+    {
+      const auto& x = m.soil.template get<field::Position>();
+      const auto& mass = m.soil.template get<field::Mass>();
+      const auto& rho = m.soil.template get<field::Density>();
+      const auto& s = m.soil.template get<field::EffectiveStress>();
+      const T reach = m.kernel.support_radius();
+      for (index_t i = 0; i < m.soil.owned_size(); ++i) {
+        if ((x[i] - o_.point).dot(o_.normal) >= reach) continue;
+        const Mat<Dim, T> si = s[i].template topLeftCorner<Dim, Dim>() / (rho[i] * rho[i]);
+        m.soil_cells.for_each_neighbour(x[i], [&](index_t j, const vec& xij, T r) {
+          if (!(m.soil_halo.planes_of(j, m.soil.owned_size()) & bit)) return;
+          const Mat<Dim, T> sj = s[j].template topLeftCorner<Dim, Dim>() / (rho[j] * rho[j]);
+          const vec g = T(0.5) * (m.soil_correction[i] + m.soil_correction[j]) * m.kernel.gradient(xij, r);
+          total += mass[i] * mass[j] * (si + sj) * g;
+        });
+      }
+    }
+    if (!o_.porous) {
+      const auto& x = m.water.template get<field::Position>();
+      const auto& mass = m.water.template get<field::Mass>();
+      const auto& rho = m.water.template get<field::Density>();
+      const auto& p = m.water.template get<field::Pressure>();
+      const T reach = m.kernel.support_radius();
+      for (index_t a = 0; a < m.water.owned_size(); ++a) {
+        if ((x[a] - o_.point).dot(o_.normal) >= reach) continue;
+        const T pa = p[a] / (rho[a] * rho[a]);
+        m.water_cells.for_each_neighbour(x[a], [&](index_t b, const vec& xab, T r) {
+          if (!(m.water_halo.planes_of(b, m.water.owned_size()) & bit)) return;
+          const vec g = T(0.5) * (m.water_correction[a] + m.water_correction[b]) * m.kernel.gradient(xab, r);
+          total -= mass[a] * mass[b] * (pa + p[b] / (rho[b] * rho[b])) * g;
+        });
+      }
+    }
+    ghost_force_ = total;
+  }
+  [[nodiscard]] T displacement() const { return (o_.point - origin_).dot(o_.normal); }
+  /// Water mass removed after passing a porous plate [kg, or kg/m in 2-D].
+  [[nodiscard]] T removed_water_mass() const { return removed_mass_; }
+  /// Largest penetration beyond d₀ seen after any step, as a fraction of d₀.
+  [[nodiscard]] T max_penetration_ratio() const { return max_pen_; }
+
+  /// Water mass still inside the body, weighting each particle by how much of its own extent
+  /// (one spacing along n) lies on the material side of the plate. Cumulative outflow (at the
+  /// reference density) is (initial mass − this − removed)/ρ̃₀ + removed/ρ̃₀.
+  template <class M>
+  T water_mass_inside(const M& m) const {
+    const auto& x = m.water.template get<field::Position>();
+    const auto& mass = m.water.template get<field::Mass>();
+    const T width = T(2) * o_.contact_distance;
+    T sum = T(0);
+    for (index_t a = 0; a < m.water.owned_size(); ++a) {
+      const T g = (x[a] - o_.point).dot(o_.normal);
+      sum += mass[a] * std::clamp(g / width + T(0.5), T(0), T(1));
+    }
+    return sum;
+  }
+
+  template <class M>
+  void constrain(M& m, T dt) {
+    // Plate motion over this step: servo velocity from the last measured stress.
+    const Vec<Dim, T> vplate = plate_velocity(m, dt);
+    o_.point += dt * vplate;
+    Vec<Dim, T> force = Vec<Dim, T>::Zero();
+    T fn_sum = T(0);
+    contact(m.soil, m.x0_soil, m.v0_soil, dt, vplate, force, fn_sum);
+    if (!o_.porous) contact(m.water, m.x0_water, m.v0_water, dt, vplate, force, fn_sum);
+    velocity_ = vplate;
+    reaction_ = -(force + ghost_force_);
+    stress_ = (fn_sum + ghost_force_.dot(o_.normal)) / o_.area;
+    history_.push_back({m.time + T(0.5) * dt, stress_, o_.target(m.time + T(0.5) * dt), displacement(),
+                        vplate.dot(o_.normal)});
+  }
+
+  template <class M>
+  void after_step(M& m, T) {
+    // Penetration check (diagnostic: should never exceed what ς allows).
+    const auto& xs = m.soil.template get<field::Position>();
+    for (index_t i = 0; i < m.soil.owned_size(); ++i) {
+      const T pen = o_.contact_distance - (xs[i] - o_.point).dot(o_.normal);
+      if (pen > T(0)) max_pen_ = std::max(max_pen_, pen / o_.contact_distance);
+    }
+    if (!o_.porous) return;
+    // Water that has passed the porous plate by its whole extent leaves the body.
+    const auto& xw = m.water.template get<field::Position>();
+    const auto& mw = m.water.template get<field::Mass>();
+    const T limit = -o_.contact_distance;
+    T removed = T(0);
+    m.water.remove_if([&](index_t a) {
+      const bool out = (xw[a] - o_.point).dot(o_.normal) <= limit;
+      if (out) removed += mw[a];
+      return out;
+    });
+    removed_mass_ += removed;
+  }
+
+ private:
+  template <class M>
+  Vec<Dim, T> plate_velocity(const M& m, T dt) const {
+    if (!o_.servo) return o_.velocity;
+    const auto& xs = m.soil.template get<field::Position>();
+    const auto& ms = m.soil.template get<field::Mass>();
+    T mass = T(0);
+    for (index_t i = 0; i < m.soil.owned_size(); ++i) {
+      if ((xs[i] - o_.point).dot(o_.normal) < T(2) * o_.contact_distance) mass += ms[i];
+    }
+    if (!o_.porous) {
+      const auto& xw = m.water.template get<field::Position>();
+      const auto& mw = m.water.template get<field::Mass>();
+      for (index_t a = 0; a < m.water.owned_size(); ++a) {
+        if ((xw[a] - o_.point).dot(o_.normal) < T(2) * o_.contact_distance) mass += mw[a];
+      }
+    }
+    if (mass <= T(0)) return Vec<Dim, T>::Zero();
+    const T speed = o_.servo_gain * o_.area * dt / (T(2) * mass) * (o_.target(m.time) - stress_);
+    return speed * o_.normal;
+  }
+
+  template <class Set>
+  void contact(Set& set, const std::vector<Vec<Dim, T>>& x0, const std::vector<Vec<Dim, T>>& v0, T dt,
+               const Vec<Dim, T>& vplate, Vec<Dim, T>& force, T& fn_sum) const {
+    auto& v = set.template get<field::Velocity>();
+    const auto& mass = set.template get<field::Mass>();
+    const T k = T(2) / (dt * dt);
+    for (index_t i = 0; i < set.owned_size(); ++i) {
+      const Vec<Dim, T> xstar = x0[i] + T(0.5) * dt * (v0[i] + v[i]);
+      const T gn = o_.contact_distance - (xstar - o_.point).dot(o_.normal);  // d₀ + G·n
+      if (gn <= T(0)) continue;
+      const T fn = (T(1) - o_.penetration_factor) * k * mass[i] * gn;
+      Vec<Dim, T> f = fn * o_.normal;
+      // Tangential displacement relative to the plate over the step.
+      const Vec<Dim, T> du = xstar - x0[i] - dt * vplate;
+      const Vec<Dim, T> dut = du - du.dot(o_.normal) * o_.normal;
+      Vec<Dim, T> ft = -k * mass[i] * dut;
+      const T ftn = ft.norm();
+      if (ftn > o_.friction * fn) ft *= (ftn > T(0) ? o_.friction * fn / ftn : T(0));
+      f += ft;
+      // Δx = Δt²/(2m) F  ⇔  Δv = Δt F / m (x_{n+1} = x_n + Δt (v_n + v_{n+1})/2).
+      v[i] += dt * f / mass[i];
+      force += f;
+      fn_sum += fn;
+    }
+  }
+
+  Options o_;
+  Vec<Dim, T> origin_;
+  Vec<Dim, T> reaction_ = Vec<Dim, T>::Zero();
+  Vec<Dim, T> velocity_ = Vec<Dim, T>::Zero();
+  Vec<Dim, T> ghost_force_ = Vec<Dim, T>::Zero();
+  T stress_ = T(0);
+  T removed_mass_ = T(0);
+  T max_pen_ = T(0);
+  std::vector<PlateRecord<T>> history_;
+};
+
+}  // namespace sphmix

@@ -1,0 +1,210 @@
+#pragma once
+/// \file
+/// Mixture: the state of a two-phase soil–water body (two superimposed particle sets) and the
+/// per-evaluation workspace the force and rate terms share.
+///
+/// One evaluation of the rates runs `prepare_fields` (water pressure from the equation of state,
+/// ghost and halo particles from the boundary handlers, neighbour cells, water porosity from the
+/// soil, velocity gradients), then every term of the stepping policy adds its share to the rate
+/// arrays. Rate arrays cover owned particles; fields used by neighbours cover owned + halo.
+
+#include <sphmix/kernel/concepts.hpp>
+#include <sphmix/neighbour/cell_list.hpp>
+#include <sphmix/operators/sph.hpp>
+#include <sphmix/physics/fields.hpp>
+#include <sphmix/physics/materials.hpp>
+
+#include <type_traits>
+#include <vector>
+
+namespace sphmix {
+
+/// Material and numerical parameters that are not part of a constitutive law.
+template <int Dim, Scalar T = double>
+struct MixtureParameters {
+  T soil_grain_density = T(2000);   ///< ρ̃_s [kg/m³], constant (incompressible grains)
+  T conductivity = T(0.01);         ///< hydraulic conductivity k [m/s] (Darcy: q = −(k/γ_w)∇p)
+  T gravity_for_darcy = T(9.81);    ///< g in γ_w = ρ̃_f g, used by the drag law (eq. 9) [m/s²]
+  T water_viscosity = T(1e-3);      ///< dynamic viscosity μ_f [Pa s]
+  Vec<Dim, T> gravity = Vec<Dim, T>::Zero();  ///< body force per unit mass [m/s²]
+  T spacing = T(0.5);               ///< initial particle spacing Δd [m]
+};
+
+/// Velocity gradient L = ∇v as a 3 × 3 matrix (zero third row and column in 2-D).
+template <int Dim, class T>
+Mat3<T> embed3(const Mat<Dim, T>& m) {
+  Mat3<T> out = Mat3<T>::Zero();
+  out.template topLeftCorner<Dim, Dim>() = m;
+  return out;
+}
+
+template <int Dim, Scalar T, SmoothingKernel Kernel, ConstitutiveLaw Soil, EquationOfState Water>
+  requires(Kernel::dim == Dim)
+struct Mixture {
+  static constexpr int dim = Dim;
+  using scalar_type = T;
+  using kernel_type = Kernel;
+  using vec = Vec<Dim, T>;
+  using mat = Mat<Dim, T>;
+
+  Mixture(Kernel w, Soil soil_law, Water water_eos, MixtureParameters<Dim, T> p)
+      : kernel(w), soil_law(soil_law), water_eos(water_eos), params(p),
+        soil_cells(w.support_radius()), water_cells(w.support_radius()) {}
+
+  Kernel kernel;
+  Soil soil_law;
+  Water water_eos;
+  MixtureParameters<Dim, T> params;
+
+  SoilSet<Dim, T> soil;
+  WaterSet<Dim, T> water;
+  T time = T(0);
+  /// A held skeleton is kinematically fixed (infinitely heavy): the integrator leaves it alone
+  /// and the implicit drag puts the whole exchange on the water. For verification cases such
+  /// as Darcy flow through a fixed skeleton.
+  bool soil_held = false;
+
+  // ---- workspace of one rate evaluation --------------------------------------------------
+  CellList<Dim, T> soil_cells;
+  CellList<Dim, T> water_cells;
+  std::vector<T> soil_volume, water_volume;    ///< m/ρ, owned + halo
+  std::vector<mat> soil_correction, water_correction;  ///< L_i, owned + halo
+  std::vector<Mat3<T>> soil_vel_grad;          ///< corrected ∇v_s (3 × 3), owned
+  std::vector<T> soil_div, water_div;          ///< corrected ∇·v, owned
+
+  // Rates, owned particles. Terms add to them.
+  std::vector<vec> soil_acc, water_acc;
+  std::vector<T> soil_drho, soil_dn, water_drho;
+  std::vector<Mat3<T>> soil_dstress;
+
+  /// Where each halo particle comes from: the owned particle it images, the orthogonal map
+  /// from the source's frame to the image's (a reflection for a mirror ghost, I for a periodic
+  /// image), and which wall planes made it (bit k: plane k of the ghost walls). Handlers that
+  /// add halo particles record them here, in the same order, so that derived fields (kernel
+  /// corrections, gradients, viscous stresses) are carried to the halo without recomputation.
+  struct HaloMap {
+    std::vector<index_t> source;
+    std::vector<mat> rotation;
+    std::vector<unsigned> planes;
+    void clear() {
+      source.clear();
+      rotation.clear();
+      planes.clear();
+    }
+    void add(index_t src, const mat& r, unsigned plane_bits) {
+      source.push_back(src);
+      rotation.push_back(r);
+      planes.push_back(plane_bits);
+    }
+    /// Bits of halo particle h (an index into the whole set, past the owned ones).
+    [[nodiscard]] unsigned planes_of(index_t h, index_t owned) const { return h < owned ? 0u : planes[h - owned]; }
+  };
+  HaloMap soil_halo, water_halo;
+
+  /// Extends an owned-only field to the halo: scalars are copied, vectors rotated (R v),
+  /// matrices transformed (R A Rᵀ).
+  template <class V>
+  static void extend_to_halo(std::vector<V>& f, index_t owned, const HaloMap& halo) {
+    f.resize(owned + halo.source.size());
+    for (std::size_t k = 0; k < halo.source.size(); ++k) {
+      const V& src = f[halo.source[k]];
+      if constexpr (std::is_arithmetic_v<V>) {
+        f[owned + k] = src;
+      } else if constexpr (V::ColsAtCompileTime == 1) {
+        f[owned + k] = halo.rotation[k] * src;
+      } else {
+        f[owned + k] = halo.rotation[k] * src * halo.rotation[k].transpose();
+      }
+    }
+  }
+
+  // State at the start of the current step (owned particles), kept by the integrator; the
+  // boundary handlers read it to predict contact.
+  std::vector<vec> x0_soil, v0_soil, x0_water, v0_water;
+  std::vector<T> rho0_soil, n0_soil, rho0_water;
+  std::vector<Mat3<T>> s0_soil;
+
+  /// Intrinsic water density ρ̃ = ρ_f / n.
+  [[nodiscard]] T intrinsic_water_density(index_t a) const {
+    return water.template get<field::Density>(a) / water.template get<field::Porosity>(a);
+  }
+
+  /// Recomputes pressure of owned water particles from their intrinsic density (eq. 23).
+  void update_pressure() {
+    auto& p = water.template get<field::Pressure>();
+    parallel_for(water.owned_size(), [&](index_t a) { p[a] = water_eos.pressure(intrinsic_water_density(a)); });
+  }
+
+  /// Porosity at owned water particles: Shepard interpolation of the soil porosity (soil halo
+  /// included), and 1 where no soil particle is within reach, so pure water is the same code.
+  void update_water_porosity() {
+    const auto& ns = soil.template get<field::Porosity>();
+    const auto& xw = water.template get<field::Position>();
+    auto& nw = water.template get<field::Porosity>();
+    parallel_for(water.owned_size(), [&](index_t a) {
+      T sum = T(0);
+      T wsum = T(0);
+      soil_cells.for_each_neighbour(xw[a], [&](index_t i, const vec&, T r) {
+        const T w = soil_volume[i] * kernel.value(r);
+        sum += w * ns[i];
+        wsum += w;
+      });
+      nw[a] = wsum > T(0) ? sum / wsum : T(1);
+    });
+  }
+
+  static void volumes(const auto& set, std::vector<T>& out) {
+    const auto& m = set.template get<field::Mass>();
+    const auto& rho = set.template get<field::Density>();
+    out.resize(set.size());
+    for (index_t i = 0; i < set.size(); ++i) out[i] = m[i] / rho[i];
+  }
+
+  /// Clears the rate arrays to the owned sizes.
+  void clear_rates() {
+    const index_t ns = soil.owned_size();
+    const index_t nw = water.owned_size();
+    soil_acc.assign(ns, vec::Zero());
+    soil_drho.assign(ns, T(0));
+    soil_dn.assign(ns, T(0));
+    soil_dstress.assign(ns, Mat3<T>::Zero());
+    water_acc.assign(nw, vec::Zero());
+    water_drho.assign(nw, T(0));
+  }
+
+  /// Corrected velocity gradients and divergences of both phases (after halos and cells).
+  void update_kinematics() {
+    const auto& xs = soil.template get<field::Position>();
+    const auto& vs = soil.template get<field::Velocity>();
+    const auto& xw = water.template get<field::Position>();
+    const auto& vw = water.template get<field::Velocity>();
+    correction_matrices(kernel, soil_cells, xs, soil_volume, soil_correction, T(1e-3), soil.owned_size());
+    correction_matrices(kernel, water_cells, xw, water_volume, water_correction, T(1e-3), water.owned_size());
+    extend_to_halo(soil_correction, soil.owned_size(), soil_halo);
+    extend_to_halo(water_correction, water.owned_size(), water_halo);
+    const index_t ns = soil.owned_size();
+    soil_vel_grad.resize(ns);
+    soil_div.resize(ns);
+    parallel_for(ns, [&](index_t i) {
+      mat g = mat::Zero();
+      soil_cells.for_each_neighbour(xs[i], [&](index_t j, const vec& xij, T r) {
+        g.noalias() += soil_volume[j] * (vs[j] - vs[i]) * kernel.gradient(xij, r).transpose();
+      });
+      const mat l = g * soil_correction[i].transpose();
+      soil_vel_grad[i] = embed3<Dim, T>(l);
+      soil_div[i] = l.trace();
+    });
+    const index_t nw = water.owned_size();
+    water_div.resize(nw);
+    parallel_for(nw, [&](index_t a) {
+      T d = T(0);
+      water_cells.for_each_neighbour(xw[a], [&](index_t b, const vec& xab, T r) {
+        d += water_volume[b] * (vw[b] - vw[a]).dot(water_correction[a] * kernel.gradient(xab, r));
+      });
+      water_div[a] = d;
+    });
+  }
+
+};
+
+}  // namespace sphmix

@@ -1,0 +1,552 @@
+#pragma once
+/// \file
+/// Force and rate terms of the two-phase mixture (the paper's section 3), one policy each.
+///
+/// A term is a value type with `accumulate(m)`, adding its share to the rate arrays of a
+/// Mixture `m` (gather loops over owned particles, halo particles as neighbours). A term may
+/// also provide `time_step_limit(m)` (the largest stable Δt it allows) and
+/// `implicit_update(m, dt, v_soil, v_water)` (a velocity correction applied after the explicit
+/// kick, used by the implicit drag). Sign convention: σ′ tension positive, p compression
+/// positive. i, j: soil; a, b: water; V = m/ρ.
+///
+/// Every soil–water interaction is evaluated pairwise with the same expression from both
+/// sides (x_ia = −x_ai exactly, so ∇_i W_ia = −∇_a W_ai bit for bit), so the pair exerts equal
+/// and opposite forces and the total momentum is conserved to round-off.
+
+#include <sphmix/physics/mixture.hpp>
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace sphmix {
+
+/// What a force or rate term must provide to take part in a stepping policy over M.
+template <class Term, class M>
+concept ForceTerm = requires(const Term& t, M& m) {
+  { t.accumulate(m) };
+  { Term::name } -> std::convertible_to<const char*>;
+};
+
+namespace terms {
+
+/// Mass (eq. 4, 5, 12 first part) and porosity (eq. 13) rates:
+///   dρ_s/dt = −ρ_s ∇·v_s,  dn/dt = (1 − n) ∇·v_s,  dρ_a/dt = −ρ_a ∇·v_a,
+/// with the kernel-corrected divergences (Mixture::update_kinematics). The paper's eq. 12
+/// writes the water's as Σ_b m_b v_ab · ∇_a W_ab; on a lattice at h = 1.2 Δd that sum is
+/// about 3.6 % short of the divergence (the kernel's lattice moment), which would stiffen the
+/// undrained response, so sphmix uses the corrected one for both phases. Soil density and
+/// porosity use the same divergence, so ρ_s = (1 − n) ρ̃_s is kept to round-off.
+struct MassAndPorosity {
+  static constexpr const char* name = "mass and porosity rates";
+  template <class M>
+  void accumulate(M& m) const {
+    using T = typename M::scalar_type;
+    const auto& rho_s = m.soil.template get<field::Density>();
+    const auto& n_s = m.soil.template get<field::Porosity>();
+    parallel_for(m.soil.owned_size(), [&](index_t i) {
+      m.soil_drho[i] += -rho_s[i] * m.soil_div[i];
+      m.soil_dn[i] += (T(1) - n_s[i]) * m.soil_div[i];
+    });
+    const auto& rho_w = m.water.template get<field::Density>();
+    parallel_for(m.water.owned_size(), [&](index_t a) { m.water_drho[a] += -rho_w[a] * m.water_div[a]; });
+  }
+};
+
+/// Which δ-SPH diffusion: the paper's ψ_ab (eq. 12) or Antuono et al.'s corrected form that
+/// subtracts the renormalised gradients and so leaves linear (e.g. hydrostatic) profiles alone.
+enum class DiffusionForm { paper, antuono };
+
+/// δ-SPH density diffusion on the water, applied to the *intrinsic* density ρ̃ = ρ_f/n so that
+/// porosity gradients do not diffuse into spurious pressure:
+///   dρ_a/dt += n_a δ h c_f Σ_b V_b ψ_ab · ∇_a W_ab,  ψ_ab = [2(ρ̃_a − ρ̃_b) − c_ab] x_ab/|x_ab|²,
+/// with c_ab = 0 (paper) or (⟨∇ρ̃⟩_a + ⟨∇ρ̃⟩_b)·x_ab (Antuono).
+struct DensityDiffusion {
+  static constexpr const char* name = "delta-SPH density diffusion";
+  double delta = 0.1;
+  DiffusionForm form = DiffusionForm::antuono;
+
+  template <class M>
+  void accumulate(M& m) const {
+    using T = typename M::scalar_type;
+    using vec = typename M::vec;
+    const auto& xw = m.water.template get<field::Position>();
+    const index_t nall = m.water.size();
+    std::vector<T> rt(nall);
+    for (index_t a = 0; a < nall; ++a) rt[a] = m.intrinsic_water_density(a);
+    std::vector<vec> grad;
+    if (form == DiffusionForm::antuono) {
+      // Renormalised gradient of ρ̃ for owned particles; halo copies take their own corrected
+      // value computed in the same way (they are mirror or periodic images).
+      grad.assign(nall, vec::Zero());
+      parallel_for(m.water.owned_size(), [&](index_t a) {
+        vec g = vec::Zero();
+        m.water_cells.for_each_neighbour(xw[a], [&](index_t b, const vec& xab, T r) {
+          g += m.water_volume[b] * (rt[b] - rt[a]) * m.kernel.gradient(xab, r);
+        });
+        grad[a] = m.water_correction[a] * g;
+      });
+      M::extend_to_halo(grad, m.water.owned_size(), m.water_halo);
+    }
+    const T coef = T(delta) * m.kernel.h() * m.water_eos.sound_speed();
+    const auto& nw = m.water.template get<field::Porosity>();
+    const T eps2 = T(0.01) * m.kernel.h() * m.kernel.h();
+    parallel_for(m.water.owned_size(), [&](index_t a) {
+      T sum = T(0);
+      m.water_cells.for_each_neighbour(xw[a], [&](index_t b, const vec& xab, T r) {
+        if (b == a) return;
+        T psi = T(2) * (rt[a] - rt[b]);
+        if (form == DiffusionForm::antuono) psi -= (grad[a] + grad[b]).dot(xab);
+        sum += m.water_volume[b] * psi * xab.dot(m.kernel.gradient(xab, r)) / (r * r + eps2);
+      });
+      m.water_drho[a] += nw[a] * coef * sum;
+    });
+  }
+
+};
+
+/// Elastic effective-stress rate from the constitutive law (eq. 21–22 with Jaumann rotation).
+struct EffectiveStressRate {
+  static constexpr const char* name = "effective stress rate";
+  template <class M>
+  void accumulate(M& m) const {
+    const auto& s = m.soil.template get<field::EffectiveStress>();
+    parallel_for(m.soil.owned_size(),
+                 [&](index_t i) { m.soil_dstress[i] += m.soil_law.stress_rate(s[i], m.soil_vel_grad[i]); });
+  }
+};
+
+/// Divergence of the effective stress, symmetric form of eq. 14:
+///   dv_i/dt += Σ_j m_j (σ′_i/ρ_i² + σ′_j/ρ_j²) · ∇̃_i W_ij,  ∇̃_i W_ij = ½(L_i + L_j) ∇_i W_ij.
+/// The pair-averaged correction keeps the pair term antisymmetric (momentum is conserved
+/// exactly) while removing the kernel's lattice-moment bias (about 3.6 % at h = 1.2 Δd).
+/// The same corrected gradient is used by every pressure and stress force, so that they
+/// balance each other, and Darcy's law, consistently.
+struct EffectiveStressDivergence {
+  static constexpr const char* name = "effective stress divergence";
+  template <class M>
+  void accumulate(M& m) const {
+    using T = typename M::scalar_type;
+    constexpr int D = M::dim;
+    const auto& xs = m.soil.template get<field::Position>();
+    const auto& ms = m.soil.template get<field::Mass>();
+    const auto& rho = m.soil.template get<field::Density>();
+    const auto& s = m.soil.template get<field::EffectiveStress>();
+    parallel_for(m.soil.owned_size(), [&](index_t i) {
+      const Mat<D, T> si = s[i].template topLeftCorner<D, D>() / (rho[i] * rho[i]);
+      const auto& li = m.soil_correction[i];
+      typename M::vec acc = M::vec::Zero();
+      m.soil_cells.for_each_neighbour(xs[i], [&](index_t j, const typename M::vec& xij, T r) {
+        const Mat<D, T> sj = s[j].template topLeftCorner<D, D>() / (rho[j] * rho[j]);
+        const typename M::vec g = T(0.5) * (li + m.soil_correction[j]) * m.kernel.gradient(xij, r);
+        acc.noalias() += ms[j] * (si + sj) * g;
+      });
+      m.soil_acc[i] += acc;
+    });
+  }
+};
+
+namespace detail {
+/// Monaghan's Π_ij (eq. 17–19) for one pair, zero when the pair separates.
+template <class T, class V>
+T monaghan_viscosity(const V& vij, const V& xij, T r, T h, T c, T rho_mean, T alpha, T beta) {
+  const T vx = vij.dot(xij);
+  if (vx >= T(0)) return T(0);
+  const T phi = h * vx / (r * r + T(0.01) * h * h);
+  return (-alpha * c * phi + beta * phi * phi) / rho_mean;
+}
+}  // namespace detail
+
+/// Monaghan artificial viscosity (eq. 17–19) within one phase: dv/dt += −Σ m_j Π_ij ∇_i W_ij.
+/// `soil` selects the phase. Sound speeds: √(M/ρ_s) for the skeleton, c_f for water.
+struct ArtificialViscosity {
+  static constexpr const char* name = "artificial viscosity";
+  bool soil = true;
+  double alpha = 0.1;
+  double beta = 1.0;
+
+  template <class M>
+  void accumulate(M& m) const {
+    using T = typename M::scalar_type;
+    if (soil) {
+      // Skeleton wave speed √(M/ρ_s) at the pair's mean apparent density.
+      const T modulus = m.soil_law.p_wave_modulus();
+      apply(m, m.soil, m.soil_cells, m.soil_acc, [modulus](T rho) { return std::sqrt(modulus / rho); });
+    } else {
+      const T c = m.water_eos.sound_speed();
+      apply(m, m.water, m.water_cells, m.water_acc, [c](T) { return c; });
+    }
+  }
+
+ private:
+  template <class M, class Set, class Cells, class Acc, class Speed>
+  void apply(M& m, const Set& set, const Cells& cells, Acc& out, Speed speed) const {
+    using T = typename M::scalar_type;
+    const auto& x = set.template get<field::Position>();
+    const auto& v = set.template get<field::Velocity>();
+    const auto& mass = set.template get<field::Mass>();
+    const auto& rho = set.template get<field::Density>();
+    const T h = m.kernel.h();
+    parallel_for(set.owned_size(), [&](index_t i) {
+      typename M::vec acc = M::vec::Zero();
+      cells.for_each_neighbour(x[i], [&](index_t j, const typename M::vec& xij, T r) {
+        if (j == i) return;
+        const T rho_mean = T(0.5) * (rho[i] + rho[j]);
+        const T pi = detail::monaghan_viscosity(typename M::vec(v[i] - v[j]), xij, r, h, speed(rho_mean), rho_mean,
+                                                T(alpha), T(beta));
+        acc -= mass[j] * pi * m.kernel.gradient(xij, r);
+      });
+      out[i] += acc;
+    });
+  }
+};
+
+/// The paper's viscosity of the skeleton (α_Π, β_Π = 0.1, 1.0) and of the water (0.01, 1.0),
+/// as distinct types so that both can sit in one stepping policy.
+struct SoilArtificialViscosity : ArtificialViscosity {
+  static constexpr const char* name = "soil artificial viscosity";
+  SoilArtificialViscosity() : ArtificialViscosity{true, 0.1, 1.0} {}
+};
+struct WaterArtificialViscosity : ArtificialViscosity {
+  static constexpr const char* name = "water artificial viscosity";
+  WaterArtificialViscosity() : ArtificialViscosity{false, 0.01, 1.0} {}
+};
+
+/// Water pressure gradient in the symmetric form, dv_a/dt += −Σ_b m_b (p_a/ρ_a² + p_b/ρ_b²) ∇̃_a W_ab
+/// with apparent densities: this is −∇p/ρ_a. Together with PorePressureCoupling, which gives
+/// the water back (1 − n)∇p from the skeleton, the water feels −n∇p = −∇(np) + p∇n (eq. 8).
+/// ∇̃ is the pair-corrected gradient (see EffectiveStressDivergence). Missing neighbours act
+/// as p = 0 at a free surface; drained walls make that explicit with ghosts.
+struct WaterPressureGradient {
+  static constexpr const char* name = "water pressure gradient";
+  template <class M>
+  void accumulate(M& m) const {
+    using T = typename M::scalar_type;
+    const auto& x = m.water.template get<field::Position>();
+    const auto& mass = m.water.template get<field::Mass>();
+    const auto& rho = m.water.template get<field::Density>();
+    const auto& p = m.water.template get<field::Pressure>();
+    parallel_for(m.water.owned_size(), [&](index_t a) {
+      const T pa = p[a] / (rho[a] * rho[a]);
+      const auto& la = m.water_correction[a];
+      typename M::vec acc = M::vec::Zero();
+      m.water_cells.for_each_neighbour(x[a], [&](index_t b, const typename M::vec& xab, T r) {
+        const typename M::vec g = T(0.5) * (la + m.water_correction[b]) * m.kernel.gradient(xab, r);
+        acc -= mass[b] * (pa + p[b] / (rho[b] * rho[b])) * g;
+      });
+      m.water_acc[a] += acc;
+    });
+  }
+};
+
+/// Monaghan's artificial pressure (eq. 20) against the tensile instability of the water:
+/// dv_a/dt += −Σ_b m_b f_ab^ϑ (R_a + R_b) ∇_a W_ab, f_ab = W_ab / W(Δd), ϑ = W(0)/W(Δd),
+/// R = ε|p|/ρ² where p < 0, else 0.
+struct WaterArtificialPressure {
+  static constexpr const char* name = "water artificial pressure";
+  double epsilon = 0.2;
+  template <class M>
+  void accumulate(M& m) const {
+    using T = typename M::scalar_type;
+    const auto& x = m.water.template get<field::Position>();
+    const auto& mass = m.water.template get<field::Mass>();
+    const auto& rho = m.water.template get<field::Density>();
+    const auto& p = m.water.template get<field::Pressure>();
+    const T wdd = m.kernel.value(m.params.spacing);
+    const T expo = m.kernel.value(T(0)) / wdd;
+    auto rfac = [&](index_t a) { return p[a] < T(0) ? T(epsilon) * -p[a] / (rho[a] * rho[a]) : T(0); };
+    parallel_for(m.water.owned_size(), [&](index_t a) {
+      const T ra = rfac(a);
+      typename M::vec acc = M::vec::Zero();
+      m.water_cells.for_each_neighbour(x[a], [&](index_t b, const typename M::vec& xab, T r) {
+        const T rs = ra + rfac(b);
+        if (rs == T(0) || b == a) return;
+        acc -= mass[b] * std::pow(m.kernel.value(r) / wdd, expo) * rs * m.kernel.gradient(xab, r);
+      });
+      m.water_acc[a] += acc;
+    });
+  }
+};
+
+/// Artificial stress for the skeleton (Gray, Monaghan & Swift 2001): tensile principal
+/// effective stresses σ_k > 0 get R_k = −ε σ_k/ρ², rotated back to the axes, and
+/// dv_i/dt += Σ_j m_j f_ij^ϑ (R_i + R_j) · ∇_i W_ij.
+struct SoilArtificialStress {
+  static constexpr const char* name = "soil artificial stress";
+  double epsilon = 0.2;
+  template <class M>
+  void accumulate(M& m) const {
+    using T = typename M::scalar_type;
+    constexpr int D = M::dim;
+    const auto& x = m.soil.template get<field::Position>();
+    const auto& mass = m.soil.template get<field::Mass>();
+    const auto& rho = m.soil.template get<field::Density>();
+    const auto& s = m.soil.template get<field::EffectiveStress>();
+    const index_t nall = m.soil.size();
+    std::vector<Mat<D, T>> rt(nall);
+    std::vector<char> active(nall, 0);
+    bool any = false;
+    for (index_t i = 0; i < nall; ++i) {
+      const Mat<D, T> si = s[i].template topLeftCorner<D, D>();
+      Eigen::SelfAdjointEigenSolver<Mat<D, T>> es(si);
+      Vec<D, T> rp = Vec<D, T>::Zero();
+      for (int k = 0; k < D; ++k) {
+        if (es.eigenvalues()[k] > T(0)) rp[k] = -T(epsilon) * es.eigenvalues()[k] / (rho[i] * rho[i]);
+      }
+      rt[i] = es.eigenvectors() * rp.asDiagonal() * es.eigenvectors().transpose();
+      active[i] = rp.squaredNorm() > T(0);
+      any = any || active[i];
+    }
+    if (!any) return;
+    const T wdd = m.kernel.value(m.params.spacing);
+    const T expo = m.kernel.value(T(0)) / wdd;
+    parallel_for(m.soil.owned_size(), [&](index_t i) {
+      typename M::vec acc = M::vec::Zero();
+      m.soil_cells.for_each_neighbour(x[i], [&](index_t j, const typename M::vec& xij, T r) {
+        if (j == i || !(active[i] || active[j])) return;
+        acc += mass[j] * std::pow(m.kernel.value(r) / wdd, expo) * (rt[i] + rt[j]) * m.kernel.gradient(xij, r);
+      });
+      m.soil_acc[i] += acc;
+    });
+  }
+};
+
+/// Pore-pressure force on the skeleton, −(1 − n)∇p (eq. 14, second term), as a soil–water pair
+/// force F_{i←a} = −(1 − n_i) V_i V_a p_a ∇̃_i W_ia (∇̃ with ½(L_i + L_a)), and its reaction F_{a←i} = −F_{i←a} on
+/// the water. Summed over a's neighbours the water receives +(1 − n)∇p, which with the
+/// WaterPressureGradient gives it −n∇p; the mixture as a whole feels −∇p.
+struct PorePressureCoupling {
+  static constexpr const char* name = "pore pressure coupling";
+  template <class M>
+  void accumulate(M& m) const {
+    using T = typename M::scalar_type;
+    const auto& xs = m.soil.template get<field::Position>();
+    const auto& ns = m.soil.template get<field::Porosity>();
+    const auto& ms = m.soil.template get<field::Mass>();
+    const auto& xw = m.water.template get<field::Position>();
+    const auto& mw = m.water.template get<field::Mass>();
+    const auto& p = m.water.template get<field::Pressure>();
+    // Pair force on soil i from water a, written once and used from both sides.
+    auto pair = [&](index_t i, index_t a, const typename M::vec& xia, T r) {
+      const typename M::vec g = T(0.5) * (m.soil_correction[i] + m.water_correction[a]) * m.kernel.gradient(xia, r);
+      return typename M::vec(-(T(1) - ns[i]) * m.soil_volume[i] * m.water_volume[a] * p[a] * g);
+    };
+    parallel_for(m.soil.owned_size(), [&](index_t i) {
+      typename M::vec f = M::vec::Zero();
+      m.water_cells.for_each_neighbour(xs[i], [&](index_t a, const typename M::vec& xia, T r) { f += pair(i, a, xia, r); });
+      m.soil_acc[i] += f / ms[i];
+    });
+    parallel_for(m.water.owned_size(), [&](index_t a) {
+      typename M::vec f = M::vec::Zero();
+      m.soil_cells.for_each_neighbour(xw[a], [&](index_t i, const typename M::vec& xai, T r) {
+        f -= pair(i, a, typename M::vec(-xai), r);
+      });
+      m.water_acc[a] += f / mw[a];
+    });
+  }
+};
+
+/// Explicit or implicit treatment of the Darcy drag.
+enum class DragIntegration { explicit_, implicit };
+
+/// Darcy drag (eq. 9, 14–16) between soil i and water a as a pair force
+///   F_{i←a} = c_ia (v_a − v_i),  c_ia = V_i V_a n_a² γ_w / k · W_ia · 2/(S_i + S_a),
+/// with S_i = Σ_a V_a W_ia and S_a = Σ_i V_i W_ai the kernel sums of the other phase: the
+/// symmetric normalisation keeps the pair exchange equal and opposite and makes the drag
+/// exact (per unit volume n²γ_w w/k) also where the support is truncated. Halo copies do not
+/// take part (the drag is local, and the normalisation accounts for what is missing).
+///
+/// Explicit: adds the forces to the accelerations; stable for Δt < 2/β,
+/// β = (n g/k)(1 + n ρ̃_f/((1 − n) ρ̃_s)). Implicit: after the explicit kick, each pair's
+/// impulse J_ia = c_ia Δt (v_a* − v_i*)/(1 + Δt (C_i/m_i + C_a/m_a)), C the particle's total
+/// coefficient, is exchanged; for a uniform flow this is backward Euler on the relative
+/// velocity, stable for any Δt, and it reproduces Darcy's steady state exactly.
+struct DarcyDrag {
+  static constexpr const char* name = "Darcy drag";
+  DragIntegration integration = DragIntegration::implicit;
+
+  explicit DarcyDrag(DragIntegration how = DragIntegration::implicit) : integration(how) {}
+
+  template <class M>
+  void accumulate(M& m) const {
+    coefficients(m);
+    if (integration != DragIntegration::explicit_) return;
+    using T = typename M::scalar_type;
+    const auto& vs = m.soil.template get<field::Velocity>();
+    const auto& vw = m.water.template get<field::Velocity>();
+    const auto& ms = m.soil.template get<field::Mass>();
+    const auto& mw = m.water.template get<field::Mass>();
+    for_pairs(m, [&](index_t i, index_t a, T c, bool soil_side) {
+      if (soil_side) {
+        m.soil_acc[i] += c * (vw[a] - vs[i]) / ms[i];
+      } else {
+        m.water_acc[a] += c * (vs[i] - vw[a]) / mw[a];
+      }
+    });
+  }
+
+  template <class M>
+  void implicit_update(M& m, typename M::scalar_type dt, std::vector<typename M::vec>& vs,
+                       std::vector<typename M::vec>& vw) const {
+    if (integration != DragIntegration::implicit) return;
+    using T = typename M::scalar_type;
+    const auto& ms = m.soil.template get<field::Mass>();
+    const auto& mw = m.water.template get<field::Mass>();
+    // A held skeleton is infinitely heavy: 1/m_i = 0.
+    auto inv_ms = [&](index_t i) { return m.soil_held ? T(0) : T(1) / ms[i]; };
+    std::vector<typename M::vec> dvs(vs.size(), M::vec::Zero()), dvw(vw.size(), M::vec::Zero());
+    auto impulse = [&](index_t i, index_t a, T c) {
+      const T denom = T(1) + dt * (total_s_[i] * inv_ms(i) + total_w_[a] / mw[a]);
+      return typename M::vec(c * dt * (vw[a] - vs[i]) / denom);
+    };
+    for_pairs(m, [&](index_t i, index_t a, T c, bool soil_side) {
+      if (soil_side) {
+        dvs[i] += impulse(i, a, c) * inv_ms(i);
+      } else {
+        dvw[a] -= impulse(i, a, c) / mw[a];
+      }
+    });
+    for (index_t i = 0; i < vs.size(); ++i) vs[i] += dvs[i];
+    for (index_t a = 0; a < vw.size(); ++a) vw[a] += dvw[a];
+  }
+
+  /// Explicit stability limit 2/β (infinite for the implicit treatment).
+  template <class M>
+  typename M::scalar_type time_step_limit(const M& m) const {
+    using T = typename M::scalar_type;
+    if (integration == DragIntegration::implicit) return std::numeric_limits<T>::infinity();
+    const auto& ns = m.soil.template get<field::Porosity>();
+    T nmax = T(0);
+    for (index_t i = 0; i < m.soil.owned_size(); ++i) nmax = std::max(nmax, ns[i]);
+    const T rho_f = m.water_eos.reference_density();
+    const T beta = nmax * m.params.gravity_for_darcy / m.params.conductivity *
+                   (T(1) + nmax * rho_f / ((T(1) - nmax) * m.params.soil_grain_density));
+    return T(2) / beta;
+  }
+
+ private:
+  // Kernel sums S and total coefficients C of both phases (owned particles).
+  template <class M>
+  void coefficients(M& m) const {
+    using T = typename M::scalar_type;
+    const auto& xs = m.soil.template get<field::Position>();
+    const auto& xw = m.water.template get<field::Position>();
+    const index_t ns = m.soil.owned_size();
+    const index_t nw = m.water.owned_size();
+    std::vector<T>& ss = sum_s_;
+    std::vector<T>& sw = sum_w_;
+    ss.assign(ns, T(0));
+    sw.assign(nw, T(0));
+    parallel_for(ns, [&](index_t i) {
+      T s = T(0);
+      m.water_cells.for_each_neighbour(xs[i], [&](index_t a, const typename M::vec&, T r) {
+        if (a < nw) s += m.water_volume[a] * m.kernel.value(r);
+      });
+      ss[i] = s;
+    });
+    parallel_for(nw, [&](index_t a) {
+      T s = T(0);
+      m.soil_cells.for_each_neighbour(xw[a], [&](index_t i, const typename M::vec&, T r) {
+        if (i < ns) s += m.soil_volume[i] * m.kernel.value(r);
+      });
+      sw[a] = s;
+    });
+    total_s_.assign(ns, T(0));
+    total_w_.assign(nw, T(0));
+    for_pairs(m, [&](index_t i, index_t a, T c, bool soil_side) {
+      if (soil_side) {
+        total_s_[i] += c;
+      } else {
+        total_w_[a] += c;
+      }
+    });
+  }
+
+  // Calls f(i, a, c_ia, soil_side) for every owned pair, once from the soil side (gathering
+  // into i) and once from the water side (gathering into a), in parallel over the gatherer.
+  template <class M, class F>
+  void for_pairs(M& m, F&& f) const {
+    using T = typename M::scalar_type;
+    const auto& xs = m.soil.template get<field::Position>();
+    const auto& xw = m.water.template get<field::Position>();
+    const auto& nw = m.water.template get<field::Porosity>();
+    const index_t ns_owned = m.soil.owned_size();
+    const index_t nw_owned = m.water.owned_size();
+    const T gw = m.water_eos.reference_density() * m.params.gravity_for_darcy / m.params.conductivity;
+    auto coef = [&](index_t i, index_t a, T r) {
+      return m.soil_volume[i] * m.water_volume[a] * nw[a] * nw[a] * gw * m.kernel.value(r) * T(2) /
+             (sum_s_[i] + sum_w_[a]);
+    };
+    parallel_for(ns_owned, [&](index_t i) {
+      m.water_cells.for_each_neighbour(xs[i], [&](index_t a, const typename M::vec&, T r) {
+        if (a < nw_owned) f(i, a, coef(i, a, r), true);
+      });
+    });
+    parallel_for(nw_owned, [&](index_t a) {
+      m.soil_cells.for_each_neighbour(xw[a], [&](index_t i, const typename M::vec&, T r) {
+        if (i < ns_owned) f(i, a, coef(i, a, r), false);
+      });
+    });
+  }
+
+  // Workspace of the current evaluation (mutable: a term is a value policy, this is scratch).
+  mutable std::vector<double> sum_s_, sum_w_, total_s_, total_w_;
+};
+
+/// Newtonian viscous stress of the water (eq. 24–25), τ = μ_f (L + Lᵀ − ⅔ tr L I), and its
+/// divergence ∇·(nτ) in the symmetric form Σ_b m_b (n_a τ_a/ρ_a² + n_b τ_b/ρ_b²) · ∇_a W_ab.
+/// Halo copies take the τ of the particle they image.
+struct WaterViscousStress {
+  static constexpr const char* name = "water viscous stress";
+  template <class M>
+  void accumulate(M& m) const {
+    using T = typename M::scalar_type;
+    constexpr int D = M::dim;
+    using mat = Mat<D, T>;
+    const auto& x = m.water.template get<field::Position>();
+    const auto& v = m.water.template get<field::Velocity>();
+    const auto& mass = m.water.template get<field::Mass>();
+    const auto& rho = m.water.template get<field::Density>();
+    const auto& n = m.water.template get<field::Porosity>();
+    const T mu = m.params.water_viscosity;
+    std::vector<mat> tau(m.water.size(), mat::Zero());
+    parallel_for(m.water.owned_size(), [&](index_t a) {
+      mat g = mat::Zero();
+      m.water_cells.for_each_neighbour(x[a], [&](index_t b, const typename M::vec& xab, T r) {
+        g.noalias() += m.water_volume[b] * (v[b] - v[a]) * m.kernel.gradient(xab, r).transpose();
+      });
+      const mat l = g * m.water_correction[a].transpose();
+      tau[a] = mu * (l + l.transpose() - (T(2) / T(3)) * l.trace() * mat::Identity()) * n[a] / (rho[a] * rho[a]);
+    });
+    M::extend_to_halo(tau, m.water.owned_size(), m.water_halo);
+    parallel_for(m.water.owned_size(), [&](index_t a) {
+      typename M::vec acc = M::vec::Zero();
+      m.water_cells.for_each_neighbour(x[a], [&](index_t b, const typename M::vec& xab, T r) {
+        acc.noalias() += mass[b] * (tau[a] + tau[b]) * m.kernel.gradient(xab, r);
+      });
+      m.water_acc[a] += acc;
+    });
+  }
+
+  /// Viscous diffusion limit 0.125 h² ρ̃_f / μ_f.
+  template <class M>
+  typename M::scalar_type time_step_limit(const M& m) const {
+    using T = typename M::scalar_type;
+    return T(0.125) * m.kernel.h() * m.kernel.h() * m.water_eos.reference_density() / m.params.water_viscosity;
+  }
+};
+
+/// Body force: dv/dt += g for both phases.
+struct Gravity {
+  static constexpr const char* name = "gravity";
+  template <class M>
+  void accumulate(M& m) const {
+    for (auto& a : m.soil_acc) a += m.params.gravity;
+    for (auto& a : m.water_acc) a += m.params.gravity;
+  }
+};
+
+}  // namespace terms
+}  // namespace sphmix

@@ -1,0 +1,28 @@
+#pragma once
+/// \file
+/// Alias templates naming the standard assemblies, so that a solver reads like the paper.
+
+#include <sphmix/boundary/ghost_box.hpp>
+#include <sphmix/kernel/wendland.hpp>
+#include <sphmix/boundary/plate.hpp>
+#include <sphmix/step/stepping.hpp>
+
+namespace sphmix {
+
+/// The paper's section 3: every term of eq. 12–25, Darcy drag implicit by default.
+template <class B>
+using PaperMixtureStep =
+    SteppingPolicy<B, terms::MassAndPorosity, terms::DensityDiffusion, terms::EffectiveStressRate,
+                   terms::EffectiveStressDivergence, terms::SoilArtificialViscosity, terms::SoilArtificialStress,
+                   terms::WaterPressureGradient, terms::WaterArtificialViscosity, terms::WaterArtificialPressure,
+                   terms::WaterViscousStress, terms::PorePressureCoupling, terms::DarcyDrag, terms::Gravity>;
+
+/// The paper's section 4 boundaries: ghost walls and a (servo) contact plate.
+template <int Dim, class T = double>
+using WallsAndPlates = Boundaries<GhostBox<Dim, T>>;
+
+/// The standard mixture type: Wendland C2, linear elastic soil, Tait water.
+template <int Dim, class T = double>
+using StandardMixture = Mixture<Dim, T, WendlandC2<Dim, T>, LinearElastic<T>, TaitWater<T>>;
+
+}  // namespace sphmix

@@ -1,0 +1,2 @@
+sphmix_add_test(test_materials SOURCES test_materials.cpp LABELS physics)
+sphmix_add_test(test_mixture SOURCES test_mixture.cpp LABELS physics)

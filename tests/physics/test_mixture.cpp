@@ -1,0 +1,273 @@
+// Two-phase mixture physics: momentum conservation of the pair terms, exact mass and
+// porosity–density consistency, Biot's undrained split, Darcy's law (explicit and implicit
+// drag), the elastic P-wave speed, and the one-line composition of a stepping policy.
+#include <sphmix/boundary/periodic.hpp>
+#include <sphmix/kernel/wendland.hpp>
+#include <sphmix/scenario/lattice.hpp>
+#include <sphmix/step/assemblies.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <random>
+
+using namespace sphmix;
+
+namespace {
+
+constexpr double kLambda = 5583e3, kShear = 8375e3, kRhoS = 2000, kRhoF = 1000, kN0 = 0.33;
+
+template <int D>
+StandardMixture<D> make_mixture(double dd, double cf, double k, const SaturatedBox<D>& box) {
+  MixtureParameters<D> p;
+  p.spacing = dd;
+  p.conductivity = k;
+  p.soil_grain_density = kRhoS;
+  StandardMixture<D> m(WendlandC2<D>(1.2 * dd), LinearElastic<>::from_lame(kLambda, kShear), TaitWater<>(kRhoF, cf), p);
+  global_id_t id = 0;
+  fill_saturated_box(box, m.soil, m.water, id);
+  return m;
+}
+
+template <int D>
+SaturatedBox<D> box(Vec<D, double> hi, double dd, bool water = true) {
+  SaturatedBox<D> b;
+  b.hi = hi;
+  b.spacing = dd;
+  b.porosity = kN0;
+  b.grain_density = kRhoS;
+  b.water_density = kRhoF;
+  b.water = water;
+  return b;
+}
+
+template <class M>
+Vec<M::dim, double> momentum(const M& m, double* scale = nullptr) {
+  Vec<M::dim, double> p = Vec<M::dim, double>::Zero();
+  double s = 0;
+  for (index_t i = 0; i < m.soil.owned_size(); ++i) {
+    p += m.soil.template get<field::Mass>(i) * m.soil.template get<field::Velocity>(i);
+    s += m.soil.template get<field::Mass>(i) * m.soil.template get<field::Velocity>(i).norm();
+  }
+  for (index_t a = 0; a < m.water.owned_size(); ++a) {
+    p += m.water.template get<field::Mass>(a) * m.water.template get<field::Velocity>(a);
+    s += m.water.template get<field::Mass>(a) * m.water.template get<field::Velocity>(a).norm();
+  }
+  if (scale) *scale = s;
+  return p;
+}
+
+// Every term of the paper, no boundary handler (an isolated block).
+using IsolatedPaperStep = PaperMixtureStep<Boundaries<>>;
+
+template <int D>
+void check_momentum(terms::DragIntegration drag) {
+  const double dd = 0.5;
+  auto m = make_mixture<D>(dd, 97.5, 1e-3, box<D>(Vec<D, double>::Constant(4.0), dd));
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (auto& v : m.soil.template get<field::Velocity>())
+    for (int d = 0; d < D; ++d) v[d] = 0.05 * u(rng);
+  for (auto& v : m.water.template get<field::Velocity>())
+    for (int d = 0; d < D; ++d) v[d] = 0.05 * u(rng);
+  for (auto& rho : m.water.template get<field::Density>()) rho *= 1.0 + 1e-3 * u(rng);  // p of both signs
+  for (auto& s : m.soil.template get<field::EffectiveStress>()) {
+    Mat3<double> r = Mat3<double>::Zero();
+    for (int a = 0; a < 3; ++a)
+      for (int b = a; b < 3; ++b) r(a, b) = r(b, a) = 1e4 * u(rng);  // tension too: artificial stress on
+    s = r;
+  }
+  IsolatedPaperStep step;
+  step.template term<terms::DarcyDrag>().integration = drag;
+  double scale = 0;
+  const Vec<D, double> before = momentum(m, &scale);
+  const double dt = step.time_step(m).dt;
+  step.step(m, dt);
+  double scale_after = 0;
+  const Vec<D, double> after = momentum(m, &scale_after);
+  INFO("momentum change " << (after - before).norm() << " against " << scale);
+  CHECK((after - before).norm() <= 1e-13 * scale);
+  // Not vacuous: the particles' velocities changed by much more than that.
+  CHECK(std::abs(scale_after - scale) > 1e-6 * scale);
+}
+
+}  // namespace
+
+TEST_CASE("pair terms conserve total linear momentum to round-off", "[physics][momentum]") {
+  SECTION("2-D, implicit drag") { check_momentum<2>(terms::DragIntegration::implicit); }
+  SECTION("2-D, explicit drag") { check_momentum<2>(terms::DragIntegration::explicit_); }
+  SECTION("3-D, implicit drag") { check_momentum<3>(terms::DragIntegration::implicit); }
+}
+
+namespace {
+// Only the kinematic rate terms: velocities stay as prescribed (no force term at all). This
+// is the policy of the paper minus every force term: removing them is editing this list.
+using KinematicStep = SteppingPolicy<Boundaries<>, terms::MassAndPorosity, terms::EffectiveStressRate>;
+
+template <int D>
+void compress(StandardMixture<D>& m, const Mat<D, double>& rate, double strain) {
+  KinematicStep step;
+  for (index_t i = 0; i < m.soil.owned_size(); ++i)
+    m.soil.template get<field::Velocity>(i) = rate * m.soil.template get<field::Position>(i);
+  for (index_t a = 0; a < m.water.owned_size(); ++a)
+    m.water.template get<field::Velocity>(a) = rate * m.water.template get<field::Position>(a);
+  const double dt = 1e-3;
+  const int steps = static_cast<int>(std::round(strain / (std::abs(rate.trace()) * dt)));
+  for (int k = 0; k < steps; ++k) {
+    step.step(m, dt);
+    // Keep the velocity field affine in the current positions.
+    for (index_t i = 0; i < m.soil.owned_size(); ++i)
+      m.soil.template get<field::Velocity>(i) = rate * m.soil.template get<field::Position>(i);
+    for (index_t a = 0; a < m.water.owned_size(); ++a)
+      m.water.template get<field::Velocity>(a) = rate * m.water.template get<field::Position>(a);
+  }
+  step.evaluate(m);  // water porosity and pressure of the final state
+}
+}  // namespace
+
+TEST_CASE("mass is conserved exactly and rho_s = (1 - n) rho_s~ under uniform compression", "[physics][mass]") {
+  const double dd = 0.25;
+  auto m = make_mixture<2>(dd, 97.5, 1e-2, box<2>(Vec<2, double>(3.0, 3.0), dd));
+  double mass0 = 0;
+  for (double mi : m.soil.get<field::Mass>()) mass0 += mi;
+  Mat<2, double> rate = Mat<2, double>::Identity() * -0.05;
+  compress(m, rate, 0.01);
+  double mass1 = 0;
+  for (double mi : m.soil.get<field::Mass>()) mass1 += mi;
+  CHECK(mass1 == mass0);
+  for (index_t i = 0; i < m.soil.owned_size(); ++i) {
+    const double n = m.soil.get<field::Porosity>(i);
+    CHECK(m.soil.get<field::Density>(i) / (1 - n) == Approx(kRhoS).epsilon(1e-12));
+    CHECK(n < kN0);  // it really was compressed
+  }
+}
+
+TEST_CASE("undrained confined compression gives Biot's split p/sigma = (Kf/n)/(M + Kf/n)", "[physics][undrained]") {
+  const double dd = 0.25, cf = 97.5;
+  auto m = make_mixture<2>(dd, cf, 1e-2, box<2>(Vec<2, double>(3.0, 3.0), dd));
+  Mat<2, double> rate = Mat<2, double>::Zero();
+  rate(1, 1) = -0.01;  // one-dimensional (oedometric) compression, both phases together
+  compress(m, rate, 1e-4);
+  const double kf = kRhoF * cf * cf;
+  const double mod = kLambda + 2 * kShear;
+  // Expected fraction of the total vertical stress carried by the water.
+  const double expected = (kf / kN0) / (mod + kf / kN0);
+  double worst = 0;
+  for (index_t i = 0; i < m.soil.owned_size(); ++i) {
+    const double p = m.water.get<field::Pressure>(i);
+    const double sv = -m.soil.get<field::EffectiveStress>(i)(1, 1);
+    const double ratio = p / (p + sv);
+    worst = std::max(worst, std::abs(ratio - expected) / expected);
+  }
+  INFO("expected " << expected << ", worst relative error " << worst);
+  CHECK(worst <= 0.01);
+}
+
+namespace {
+struct DarcyResult {
+  double flux;       // measured mean n (v_f − v_s) [m/s]
+  double expected;   // k b / g
+  double dt_used;
+  double dt_explicit_limit;
+};
+
+DarcyResult darcy(double k, terms::DragIntegration drag, int steps) {
+  const double dd = 0.25;
+  const Vec<2, double> hi(2.0, 2.0);
+  auto m = make_mixture<2>(dd, 97.5, k, box<2>(hi, dd));
+  const double b = 0.5;  // body force on the water [m/s²]: driving gradient i = b/g
+  m.params.gravity = Vec<2, double>(b, 0.0);
+  m.soil_held = true;
+  using Step = SteppingPolicy<Boundaries<PeriodicBox<2>>, terms::MassAndPorosity, terms::DensityDiffusion,
+                              terms::WaterPressureGradient, terms::WaterArtificialViscosity, terms::PorePressureCoupling,
+                              terms::DarcyDrag, terms::Gravity>;
+  Step step(Boundaries<PeriodicBox<2>>(PeriodicBox<2>(Vec<2, double>::Zero(), hi, {true, true})),
+            terms::MassAndPorosity{}, terms::DensityDiffusion{}, terms::WaterPressureGradient{},
+            terms::WaterArtificialViscosity{}, terms::PorePressureCoupling{}, terms::DarcyDrag{drag}, terms::Gravity{});
+  terms::DarcyDrag explicit_drag{terms::DragIntegration::explicit_};
+  const double limit = explicit_drag.time_step_limit(m);
+  const double dt = step.time_step(m).dt;
+  for (int s = 0; s < steps; ++s) step.step(m, dt);
+  double q = 0;
+  for (index_t a = 0; a < m.water.owned_size(); ++a)
+    q += m.water.get<field::Porosity>(a) * m.water.get<field::Velocity>(a)[0];
+  q /= double(m.water.owned_size());
+  return {q, k * b / m.params.gravity_for_darcy, dt, limit};
+}
+}  // namespace
+
+TEST_CASE("Darcy: water driven through a fixed skeleton reaches n(vf - vs) = k i", "[physics][darcy]") {
+  SECTION("k = 1e-2 m/s, explicit drag") {
+    const auto r = darcy(1e-2, terms::DragIntegration::explicit_, 200);
+    INFO("flux " << r.flux << " expected " << r.expected << " dt " << r.dt_used);
+    CHECK(std::abs(r.flux - r.expected) <= 0.02 * r.expected);
+  }
+  SECTION("k = 1e-2 m/s, implicit drag") {
+    const auto r = darcy(1e-2, terms::DragIntegration::implicit, 200);
+    CHECK(std::abs(r.flux - r.expected) <= 0.02 * r.expected);
+  }
+  SECTION("k = 1e-5 m/s, explicit drag (time step set by the drag limit)") {
+    const auto r = darcy(1e-5, terms::DragIntegration::explicit_, 200);
+    INFO("flux " << r.flux << " expected " << r.expected << " dt " << r.dt_used << " limit " << r.dt_explicit_limit);
+    CHECK(r.dt_used <= r.dt_explicit_limit);
+    CHECK(std::abs(r.flux - r.expected) <= 0.02 * r.expected);
+  }
+  SECTION("k = 1e-5 m/s, implicit drag") {
+    const auto r = darcy(1e-5, terms::DragIntegration::implicit, 50);
+    CHECK(std::abs(r.flux - r.expected) <= 0.02 * r.expected);
+  }
+  SECTION("k = 1e-7 m/s, implicit drag with the wave-limited step") {
+    const auto r = darcy(1e-7, terms::DragIntegration::implicit, 50);
+    INFO("wave-limited dt " << r.dt_used << " s, explicit drag limit " << r.dt_explicit_limit << " s");
+    // The explicit limit is 2/β with β = (n g/k)(1 + n ρ̃_f/((1 − n) ρ̃_s)) (physics.md §3).
+    const double beta = kN0 * 9.81 / 1e-7 * (1 + kN0 * kRhoF / ((1 - kN0) * kRhoS));
+    CHECK(r.dt_explicit_limit == Approx(2 / beta).epsilon(1e-12));
+    // The wave-limited step is thousands of times the explicit drag limit (6.9e3 here).
+    CHECK(r.dt_used / r.dt_explicit_limit > 5e3);
+    CHECK(std::abs(r.flux - r.expected) <= 0.02 * r.expected);
+  }
+}
+
+TEST_CASE("a compression pulse in dry soil travels at sqrt(M / rho_s)", "[physics][wave]") {
+  // A laterally periodic column (so the wave is a P-wave with modulus M = λ + 2G), no water.
+  const double dd = 0.2, width = 1.0, len = 40.0;
+  const Vec<2, double> hi(width, len);
+  auto m = make_mixture<2>(dd, 97.5, 1e-2, box<2>(hi, dd, false));
+  const double rho_s = (1 - kN0) * kRhoS;
+  const double c = std::sqrt((kLambda + 2 * kShear) / rho_s);
+  // A smooth velocity pulse centred at y0: it splits into two pulses moving at ±c.
+  const double y0 = 0.5 * len, w = 1.5, amp = 1e-3;
+  for (index_t i = 0; i < m.soil.owned_size(); ++i) {
+    const double y = m.soil.get<field::Position>(i)[1];
+    const double s = std::exp(-std::pow((y - y0) / w, 2));
+    m.soil.get<field::Velocity>(i) = Vec<2, double>(0, amp * s);
+    // Matching stress so that only the upward pulse is launched: σ_yy = −ρ c v.
+    m.soil.get<field::EffectiveStress>(i)(1, 1) = -rho_s * c * amp * s;
+    m.soil.get<field::EffectiveStress>(i)(0, 0) = -rho_s * c * amp * s * kLambda / (kLambda + 2 * kShear);
+    m.soil.get<field::EffectiveStress>(i)(2, 2) = m.soil.get<field::EffectiveStress>(i)(0, 0);
+  }
+  using Step = SteppingPolicy<Boundaries<PeriodicBox<2>>, terms::MassAndPorosity, terms::EffectiveStressRate,
+                              terms::EffectiveStressDivergence, terms::SoilArtificialViscosity>;
+  Step step(Boundaries<PeriodicBox<2>>(PeriodicBox<2>(Vec<2, double>::Zero(), hi, {true, false})),
+            terms::MassAndPorosity{}, terms::EffectiveStressRate{}, terms::EffectiveStressDivergence{},
+            terms::SoilArtificialViscosity{});
+  // Kinetic-energy-weighted centroid of the pulse at two times.
+  auto centroid = [&] {
+    double s = 0, sy = 0;
+    for (index_t i = 0; i < m.soil.owned_size(); ++i) {
+      const double e = m.soil.get<field::Mass>(i) * m.soil.get<field::Velocity>(i).squaredNorm();
+      s += e;
+      sy += e * m.soil.get<field::Position>(i)[1];
+    }
+    return sy / s;
+  };
+  const double dt = step.time_step(m).dt;
+  const double t1 = 0.02, t2 = 0.1;
+  double y1 = 0;
+  while (m.time < t1) step.step(m, dt);
+  y1 = centroid();
+  const double time1 = m.time;
+  while (m.time < t2) step.step(m, dt);
+  const double speed = (centroid() - y1) / (m.time - time1);
+  INFO("measured " << speed << " m/s, theory " << c << " m/s");
+  CHECK(std::abs(speed - c) <= 0.02 * c);
+}

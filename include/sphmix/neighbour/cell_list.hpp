@@ -266,46 +266,49 @@ class CellList {
     return static_cast<T>(k) > v ? k - 1 : k;
   }
 
+  /// Squared length of (d0, d1, d2), associated as Eigen 3.4's squaredNorm() does on x86-64
+  /// (SSE2 packets for double, a pairwise unrolled sum for float), so that r and the in/out
+  /// test agree bit for bit with `xij.squaredNorm()` there. Elsewhere they may differ in the
+  /// last bit, never in the meaning: r² is always the r² the visit criterion used.
+  static T squared_norm(T d0, T d1, T d2) {
+    if constexpr (std::is_same_v<T, float>) {
+      return d0 * d0 + (d1 * d1 + d2 * d2);
+    } else {
+      return (d0 * d0 + d1 * d1) + d2 * d2;
+    }
+  }
+
   /// Visits the built particles in slots [b, e) that lie within the radius of x, in slot order.
   template <class F>
   void visit_range(index_t b, index_t e, const vector_type& x, T r2max, F& f) const {
     std::array<const T*, Dim> s{};
     for (int d = 0; d < Dim; ++d) s[d] = sorted_[d].data();
-    // The block test may sum the squares in another order than Eigen's squaredNorm(), which
-    // gives the callback's r. So it lets through candidates up to a few ulps beyond the
-    // radius, and the few hits within those ulps of it are tested again exactly: the visits
-    // are exactly those with squaredNorm() < radius², as with a plain loop.
-    constexpr T kUlps = T(8) * std::numeric_limits<T>::epsilon();
-    const T r2loose = r2max * (T(1) + kUlps);
-    const T r2sure = r2max * (T(1) - kUlps);
     T r2[kBlock];
     unsigned hit[kBlock];
     while (b < e) {
       const index_t m = std::min(kBlock, e - b);
       for (index_t i = 0; i < m; ++i) {  // vectorised
-        T sum = T(0);
-        for (int d = 0; d < Dim; ++d) {
-          const T dd = x[d] - s[d][b + i];
-          sum += dd * dd;
+        const T d0 = x[0] - s[0][b + i];
+        const T d1 = x[1] - s[1][b + i];
+        if constexpr (Dim == 2) {
+          r2[i] = d0 * d0 + d1 * d1;
+        } else {
+          r2[i] = squared_norm(d0, d1, x[2] - s[2][b + i]);
         }
-        r2[i] = sum;
       }
       unsigned hits = 0;
       for (index_t i = 0; i < m; ++i) {  // branch-free compaction
         hit[hits] = static_cast<unsigned>(i);
-        hits += r2[i] < r2loose ? 1u : 0u;
+        hits += r2[i] < r2max ? 1u : 0u;
       }
+      // One unconditional call per hit, so that the compiler can keep the callback's
+      // accumulators in registers.
       for (unsigned h = 0; h < hits; ++h) {
         const index_t k = b + hit[h];
         vector_type xij;
         for (int d = 0; d < Dim; ++d) xij[d] = x[d] - s[d][k];
         const vector_type& cxij = xij;
-        if (r2[hit[h]] < r2sure) {
-          f(index_[k], cxij, detail::sqrt_nonnegative(cxij.squaredNorm()));
-        } else {  // within a few ulps of the radius
-          const T rr = cxij.squaredNorm();
-          if (rr < r2max) f(index_[k], cxij, detail::sqrt_nonnegative(rr));
-        }
+        f(index_[k], cxij, detail::sqrt_nonnegative(r2[hit[h]]));
       }
       b += m;
     }

@@ -214,27 +214,29 @@ struct WaterArtificialViscosity : ArtificialViscosity {
   WaterArtificialViscosity() : ArtificialViscosity{false, 0.01, 1.0} {}
 };
 
-/// Water pressure gradient in the symmetric form, dv_a/dt += −Σ_b m_b (p_a/ρ_a² + p_b/ρ_b²) ∇̃_a W_ab
-/// with apparent densities: this is −∇p/ρ_a. Together with PorePressureCoupling, which gives
-/// the water back (1 − n)∇p from the skeleton, the water feels −n∇p = −∇(np) + p∇n (eq. 8).
-/// ∇̃ is the pair-corrected gradient (see EffectiveStressDivergence). Missing neighbours act
-/// as p = 0 at a free surface; drained walls make that explicit with ghosts.
+/// Water partial-pressure gradient −∇(n p) (eq. 8 and 15, first term), symmetric form:
+///   dv_a/dt += −Σ_b m_b (n_a p_a/ρ_a² + n_b p_b/ρ_b²) ∇̃_a W_ab,
+/// with apparent densities and the pair-corrected gradient ∇̃ (see EffectiveStressDivergence).
+/// PorePressureCoupling adds the interphase p∇n, so that the water feels −∇(np) + p∇n = −n∇p.
+/// Missing neighbours act as p = 0 at a free surface; drained walls make that explicit with
+/// ghosts.
 struct WaterPressureGradient {
   static constexpr const char* name = "water pressure gradient";
   template <class M>
   void accumulate(M& m) const {
     using T = typename M::scalar_type;
+    const auto& n = m.water.template get<field::Porosity>();
     const auto& x = m.water.template get<field::Position>();
     const auto& mass = m.water.template get<field::Mass>();
     const auto& rho = m.water.template get<field::Density>();
     const auto& p = m.water.template get<field::Pressure>();
     parallel_for(m.water.owned_size(), [&](index_t a) {
-      const T pa = p[a] / (rho[a] * rho[a]);
+      const T pa = n[a] * p[a] / (rho[a] * rho[a]);
       const auto& la = m.water_correction[a];
       typename M::vec acc = M::vec::Zero();
       m.water_cells.for_each_neighbour(x[a], [&](index_t b, const typename M::vec& xab, T r) {
         const typename M::vec g = T(0.5) * (la + m.water_correction[b]) * m.kernel.gradient(xab, r);
-        acc -= mass[b] * (pa + p[b] / (rho[b] * rho[b])) * g;
+        acc -= mass[b] * (pa + n[b] * p[b] / (rho[b] * rho[b])) * g;
       });
       m.water_acc[a] += acc;
     });
@@ -313,10 +315,13 @@ struct SoilArtificialStress {
   }
 };
 
-/// Pore-pressure force on the skeleton, −(1 − n)∇p (eq. 14, second term), as a soil–water pair
-/// force F_{i←a} = −(1 − n_i) V_i V_a p_a ∇̃_i W_ia (∇̃ with ½(L_i + L_a)), and its reaction F_{a←i} = −F_{i←a} on
-/// the water. Summed over a's neighbours the water receives +(1 − n)∇p, which with the
-/// WaterPressureGradient gives it −n∇p; the mixture as a whole feels −∇p.
+/// Pore-pressure interaction between the phases as one soil–water pair force,
+///   F_{i←a} = −(1 − n_i) V_i V_a p_a ∇̃_i W_ia  (∇̃ with ½(L_i + L_a)),  F_{a←i} = −F_{i←a}.
+/// Summed at a soil particle it is −(1 − n)∇p (eq. 14, second term: the water pressure field
+/// seen by the skeleton); summed at a water particle it is +p∇(Σ_i (1 − n_i) V_i W) · (−1) =
+/// p∇n (eq. 15, third term: the interphase force). The two are each other's reaction, so
+/// momentum is conserved exactly, and with WaterPressureGradient's −∇(np) the water feels
+/// −n∇p while the mixture as a whole feels −∇p.
 struct PorePressureCoupling {
   static constexpr const char* name = "pore pressure coupling";
   template <class M>

@@ -267,9 +267,10 @@ class CellList {
   }
 
   /// Squared length of (d0, d1, d2), associated as Eigen 3.4's squaredNorm() does on x86-64
-  /// (SSE2 packets for double, a pairwise unrolled sum for float), so that r and the in/out
-  /// test agree bit for bit with `xij.squaredNorm()` there. Elsewhere they may differ in the
-  /// last bit, never in the meaning: r² is always the r² the visit criterion used.
+  /// (SSE2 packets for double, a pairwise unrolled sum for float), so that with the default
+  /// flags r and the in/out test agree bit for bit with `xij.norm()`. Where the compiler
+  /// contracts to FMA (-march with FMA) they may differ from it in the last bit; r is always
+  /// the root of the r² the in/out test used.
   static T squared_norm(T d0, T d1, T d2) {
     if constexpr (std::is_same_v<T, float>) {
       return d0 * d0 + (d1 * d1 + d2 * d2);

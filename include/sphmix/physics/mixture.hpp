@@ -10,11 +10,13 @@
 
 #include <sphmix/kernel/concepts.hpp>
 #include <sphmix/neighbour/cell_list.hpp>
+#include <sphmix/neighbour/pair_list.hpp>
 #include <sphmix/operators/sph.hpp>
 #include <sphmix/physics/fields.hpp>
 #include <sphmix/physics/materials.hpp>
 
 #include <type_traits>
+#include <cmath>
 #include <vector>
 
 namespace sphmix {
@@ -67,6 +69,9 @@ struct Mixture {
   // ---- workspace of one rate evaluation --------------------------------------------------
   CellList<Dim, T> soil_cells;
   CellList<Dim, T> water_cells;
+  /// Neighbour pairs of owned targets: soil→soil, water→water, soil→water (water neighbours
+  /// of soil particles), water→soil. Every term reads these instead of searching again.
+  PairList<Dim, T> soil_soil, water_water, soil_water, water_soil;
   std::vector<T> soil_volume, water_volume;    ///< m/ρ, owned + halo
   std::vector<mat> soil_correction, water_correction;  ///< L_i, owned + halo
   std::vector<Mat3<T>> soil_vel_grad;          ///< corrected ∇v_s (3 × 3), owned
@@ -139,14 +144,13 @@ struct Mixture {
   /// included), and 1 where no soil particle is within reach, so pure water is the same code.
   void update_water_porosity() {
     const auto& ns = soil.template get<field::Porosity>();
-    const auto& xw = water.template get<field::Position>();
     auto& nw = water.template get<field::Porosity>();
     parallel_for(water.owned_size(), [&](index_t a) {
       T sum = T(0);
       T wsum = T(0);
-      soil_cells.for_each_neighbour(xw[a], [&](index_t i, const vec&, T r) {
-        const T w = soil_volume[i] * kernel.value(r);
-        sum += w * ns[i];
+      water_soil.for_each(a, [&](const auto& pr) {
+        const T w = soil_volume[pr.j] * pr.w;
+        sum += w * ns[pr.j];
         wsum += w;
       });
       nw[a] = wsum > T(0) ? sum / wsum : T(1);
@@ -172,39 +176,49 @@ struct Mixture {
     water_drho.assign(nw, T(0));
   }
 
-  /// Corrected velocity gradients and divergences of both phases (after halos and cells).
+  /// Kernel-gradient correction matrices L (Bonet & Lok 1999) and the corrected velocity
+  /// gradients and divergences of both phases, in one pass over each phase's own pairs:
+  /// L_i = [Σ_j V_j ∇_i W_ij ⊗ (x_j − x_i)]⁻¹ (identity where near-singular), ∇v_i =
+  /// [Σ_j V_j (v_j − v_i) ⊗ ∇_i W_ij] L_iᵀ. Exact for linear velocity fields wherever the
+  /// neighbours span the space, so truncated supports do not bias the strain rate.
   void update_kinematics() {
-    const auto& xs = soil.template get<field::Position>();
     const auto& vs = soil.template get<field::Velocity>();
-    const auto& xw = water.template get<field::Position>();
     const auto& vw = water.template get<field::Velocity>();
-    correction_matrices(kernel, soil_cells, xs, soil_volume, soil_correction, T(1e-3), soil.owned_size());
-    correction_matrices(kernel, water_cells, xw, water_volume, water_correction, T(1e-3), water.owned_size());
-    extend_to_halo(soil_correction, soil.owned_size(), soil_halo);
-    extend_to_halo(water_correction, water.owned_size(), water_halo);
     const index_t ns = soil.owned_size();
+    const index_t nw = water.owned_size();
+    soil_correction.resize(ns);
+    water_correction.resize(nw);
     soil_vel_grad.resize(ns);
     soil_div.resize(ns);
+    water_div.resize(nw);
+    auto invert = [](const mat& moment) {
+      return std::abs(moment.determinant()) > T(1e-3) ? mat(moment.inverse()) : mat(mat::Identity());
+    };
     parallel_for(ns, [&](index_t i) {
+      mat moment = mat::Zero();
       mat g = mat::Zero();
-      soil_cells.for_each_neighbour(xs[i], [&](index_t j, const vec& xij, T r) {
-        g.noalias() += soil_volume[j] * (vs[j] - vs[i]) * kernel.gradient(xij, r).transpose();
+      soil_soil.for_each(i, [&](const auto& pr) {
+        moment.noalias() -= soil_volume[pr.j] * pr.grad * pr.xij.transpose();
+        g.noalias() += soil_volume[pr.j] * (vs[pr.j] - vs[i]) * pr.grad.transpose();
       });
+      soil_correction[i] = invert(moment);
       const mat l = g * soil_correction[i].transpose();
       soil_vel_grad[i] = embed3<Dim, T>(l);
       soil_div[i] = l.trace();
     });
-    const index_t nw = water.owned_size();
-    water_div.resize(nw);
     parallel_for(nw, [&](index_t a) {
-      T d = T(0);
-      water_cells.for_each_neighbour(xw[a], [&](index_t b, const vec& xab, T r) {
-        d += water_volume[b] * (vw[b] - vw[a]).dot(water_correction[a] * kernel.gradient(xab, r));
+      mat moment = mat::Zero();
+      mat g = mat::Zero();
+      water_water.for_each(a, [&](const auto& pr) {
+        moment.noalias() -= water_volume[pr.j] * pr.grad * pr.xij.transpose();
+        g.noalias() += water_volume[pr.j] * (vw[pr.j] - vw[a]) * pr.grad.transpose();
       });
-      water_div[a] = d;
+      water_correction[a] = invert(moment);
+      water_div[a] = (g * water_correction[a].transpose()).trace();
     });
+    extend_to_halo(soil_correction, ns, soil_halo);
+    extend_to_halo(water_correction, nw, water_halo);
   }
-
 };
 
 }  // namespace sphmix

@@ -72,7 +72,6 @@ struct DensityDiffusion {
   void accumulate(M& m) const {
     using T = typename M::scalar_type;
     using vec = typename M::vec;
-    const auto& xw = m.water.template get<field::Position>();
     const index_t nall = m.water.size();
     std::vector<T> rt(nall);
     for (index_t a = 0; a < nall; ++a) rt[a] = m.intrinsic_water_density(a);
@@ -83,8 +82,9 @@ struct DensityDiffusion {
       grad.assign(nall, vec::Zero());
       parallel_for(m.water.owned_size(), [&](index_t a) {
         vec g = vec::Zero();
-        m.water_cells.for_each_neighbour(xw[a], [&](index_t b, const vec& xab, T r) {
-          g += m.water_volume[b] * (rt[b] - rt[a]) * m.kernel.gradient(xab, r);
+        m.water_water.for_each(a, [&](const auto& pr) {
+        const index_t b = pr.j;
+          g += m.water_volume[b] * (rt[b] - rt[a]) * pr.grad;
         });
         grad[a] = m.water_correction[a] * g;
       });
@@ -95,11 +95,12 @@ struct DensityDiffusion {
     const T eps2 = T(0.01) * m.kernel.h() * m.kernel.h();
     parallel_for(m.water.owned_size(), [&](index_t a) {
       T sum = T(0);
-      m.water_cells.for_each_neighbour(xw[a], [&](index_t b, const vec& xab, T r) {
+      m.water_water.for_each(a, [&](const auto& pr) {
+        const index_t b = pr.j; const auto& xab = pr.xij; const T r = pr.r;
         if (b == a) return;
         T psi = T(2) * (rt[a] - rt[b]);
         if (form == DiffusionForm::antuono) psi -= (grad[a] + grad[b]).dot(xab);
-        sum += m.water_volume[b] * psi * xab.dot(m.kernel.gradient(xab, r)) / (r * r + eps2);
+        sum += m.water_volume[b] * psi * xab.dot(pr.grad) / (r * r + eps2);
       });
       m.water_drho[a] += nw[a] * coef * sum;
     });
@@ -130,7 +131,6 @@ struct EffectiveStressDivergence {
   void accumulate(M& m) const {
     using T = typename M::scalar_type;
     constexpr int D = M::dim;
-    const auto& xs = m.soil.template get<field::Position>();
     const auto& ms = m.soil.template get<field::Mass>();
     const auto& rho = m.soil.template get<field::Density>();
     const auto& s = m.soil.template get<field::EffectiveStress>();
@@ -138,9 +138,10 @@ struct EffectiveStressDivergence {
       const Mat<D, T> si = s[i].template topLeftCorner<D, D>() / (rho[i] * rho[i]);
       const auto& li = m.soil_correction[i];
       typename M::vec acc = M::vec::Zero();
-      m.soil_cells.for_each_neighbour(xs[i], [&](index_t j, const typename M::vec& xij, T r) {
+      m.soil_soil.for_each(i, [&](const auto& pr) {
+        const index_t j = pr.j;
         const Mat<D, T> sj = s[j].template topLeftCorner<D, D>() / (rho[j] * rho[j]);
-        const typename M::vec g = T(0.5) * (li + m.soil_correction[j]) * m.kernel.gradient(xij, r);
+        const typename M::vec g = T(0.5) * (li + m.soil_correction[j]) * pr.grad;
         acc.noalias() += ms[j] * (si + sj) * g;
       });
       m.soil_acc[i] += acc;
@@ -173,30 +174,32 @@ struct ArtificialViscosity {
     if (soil) {
       // Skeleton wave speed √(M/ρ_s) at the pair's mean apparent density.
       const T modulus = m.soil_law.p_wave_modulus();
-      apply(m, m.soil, m.soil_cells, m.soil_acc, [modulus](T rho) { return std::sqrt(modulus / rho); });
+      apply(m, m.soil, m.soil_soil, m.soil_acc, [modulus](T rho) { return std::sqrt(modulus / rho); });
     } else {
       const T c = m.water_eos.sound_speed();
-      apply(m, m.water, m.water_cells, m.water_acc, [c](T) { return c; });
+      apply(m, m.water, m.water_water, m.water_acc, [c](T) { return c; });
     }
   }
 
  private:
-  template <class M, class Set, class Cells, class Acc, class Speed>
-  void apply(M& m, const Set& set, const Cells& cells, Acc& out, Speed speed) const {
+  template <class M, class Set, class Pairs, class Acc, class Speed>
+  void apply(M& m, const Set& set, const Pairs& pairs, Acc& out, Speed speed) const {
     using T = typename M::scalar_type;
-    const auto& x = set.template get<field::Position>();
     const auto& v = set.template get<field::Velocity>();
     const auto& mass = set.template get<field::Mass>();
     const auto& rho = set.template get<field::Density>();
     const T h = m.kernel.h();
     parallel_for(set.owned_size(), [&](index_t i) {
       typename M::vec acc = M::vec::Zero();
-      cells.for_each_neighbour(x[i], [&](index_t j, const typename M::vec& xij, T r) {
+      pairs.for_each(i, [&](const auto& pr) {
+        const index_t j = pr.j;
+        const auto& xij = pr.xij;
+        const T r = pr.r;
         if (j == i) return;
         const T rho_mean = T(0.5) * (rho[i] + rho[j]);
         const T pi = detail::monaghan_viscosity(typename M::vec(v[i] - v[j]), xij, r, h, speed(rho_mean), rho_mean,
                                                 T(alpha), T(beta));
-        acc -= mass[j] * pi * m.kernel.gradient(xij, r);
+        acc -= mass[j] * pi * pr.grad;
       });
       out[i] += acc;
     });
@@ -226,7 +229,6 @@ struct WaterPressureGradient {
   void accumulate(M& m) const {
     using T = typename M::scalar_type;
     const auto& n = m.water.template get<field::Porosity>();
-    const auto& x = m.water.template get<field::Position>();
     const auto& mass = m.water.template get<field::Mass>();
     const auto& rho = m.water.template get<field::Density>();
     const auto& p = m.water.template get<field::Pressure>();
@@ -234,8 +236,9 @@ struct WaterPressureGradient {
       const T pa = n[a] * p[a] / (rho[a] * rho[a]);
       const auto& la = m.water_correction[a];
       typename M::vec acc = M::vec::Zero();
-      m.water_cells.for_each_neighbour(x[a], [&](index_t b, const typename M::vec& xab, T r) {
-        const typename M::vec g = T(0.5) * (la + m.water_correction[b]) * m.kernel.gradient(xab, r);
+      m.water_water.for_each(a, [&](const auto& pr) {
+        const index_t b = pr.j;
+        const typename M::vec g = T(0.5) * (la + m.water_correction[b]) * pr.grad;
         acc -= mass[b] * (pa + n[b] * p[b] / (rho[b] * rho[b])) * g;
       });
       m.water_acc[a] += acc;
@@ -252,7 +255,6 @@ struct WaterArtificialPressure {
   template <class M>
   void accumulate(M& m) const {
     using T = typename M::scalar_type;
-    const auto& x = m.water.template get<field::Position>();
     const auto& mass = m.water.template get<field::Mass>();
     const auto& rho = m.water.template get<field::Density>();
     const auto& p = m.water.template get<field::Pressure>();
@@ -262,10 +264,11 @@ struct WaterArtificialPressure {
     parallel_for(m.water.owned_size(), [&](index_t a) {
       const T ra = rfac(a);
       typename M::vec acc = M::vec::Zero();
-      m.water_cells.for_each_neighbour(x[a], [&](index_t b, const typename M::vec& xab, T r) {
+      m.water_water.for_each(a, [&](const auto& pr) {
+        const index_t b = pr.j;
         const T rs = ra + rfac(b);
         if (rs == T(0) || b == a) return;
-        acc -= mass[b] * std::pow(m.kernel.value(r) / wdd, expo) * rs * m.kernel.gradient(xab, r);
+        acc -= mass[b] * std::pow(pr.w / wdd, expo) * rs * pr.grad;
       });
       m.water_acc[a] += acc;
     });
@@ -282,7 +285,6 @@ struct SoilArtificialStress {
   void accumulate(M& m) const {
     using T = typename M::scalar_type;
     constexpr int D = M::dim;
-    const auto& x = m.soil.template get<field::Position>();
     const auto& mass = m.soil.template get<field::Mass>();
     const auto& rho = m.soil.template get<field::Density>();
     const auto& s = m.soil.template get<field::EffectiveStress>();
@@ -306,9 +308,10 @@ struct SoilArtificialStress {
     const T expo = m.kernel.value(T(0)) / wdd;
     parallel_for(m.soil.owned_size(), [&](index_t i) {
       typename M::vec acc = M::vec::Zero();
-      m.soil_cells.for_each_neighbour(x[i], [&](index_t j, const typename M::vec& xij, T r) {
+      m.soil_soil.for_each(i, [&](const auto& pr) {
+        const index_t j = pr.j;
         if (j == i || !(active[i] || active[j])) return;
-        acc += mass[j] * std::pow(m.kernel.value(r) / wdd, expo) * (rt[i] + rt[j]) * m.kernel.gradient(xij, r);
+        acc += mass[j] * std::pow(pr.w / wdd, expo) * (rt[i] + rt[j]) * pr.grad;
       });
       m.soil_acc[i] += acc;
     });
@@ -327,26 +330,25 @@ struct PorePressureCoupling {
   template <class M>
   void accumulate(M& m) const {
     using T = typename M::scalar_type;
-    const auto& xs = m.soil.template get<field::Position>();
     const auto& ns = m.soil.template get<field::Porosity>();
     const auto& ms = m.soil.template get<field::Mass>();
-    const auto& xw = m.water.template get<field::Position>();
     const auto& mw = m.water.template get<field::Mass>();
     const auto& p = m.water.template get<field::Pressure>();
     // Pair force on soil i from water a, written once and used from both sides.
-    auto pair = [&](index_t i, index_t a, const typename M::vec& xia, T r) {
-      const typename M::vec g = T(0.5) * (m.soil_correction[i] + m.water_correction[a]) * m.kernel.gradient(xia, r);
+    // ∇_i W_ia from the soil side is −∇_a W_ai from the water side, exactly (negation).
+    auto pair = [&](index_t i, index_t a, const typename M::vec& grad_ia) {
+      const typename M::vec g = T(0.5) * (m.soil_correction[i] + m.water_correction[a]) * grad_ia;
       return typename M::vec(-(T(1) - ns[i]) * m.soil_volume[i] * m.water_volume[a] * p[a] * g);
     };
     parallel_for(m.soil.owned_size(), [&](index_t i) {
       typename M::vec f = M::vec::Zero();
-      m.water_cells.for_each_neighbour(xs[i], [&](index_t a, const typename M::vec& xia, T r) { f += pair(i, a, xia, r); });
+      m.soil_water.for_each(i, [&](const auto& pr) { f += pair(i, pr.j, pr.grad); });
       m.soil_acc[i] += f / ms[i];
     });
     parallel_for(m.water.owned_size(), [&](index_t a) {
       typename M::vec f = M::vec::Zero();
-      m.soil_cells.for_each_neighbour(xw[a], [&](index_t i, const typename M::vec& xai, T r) {
-        f -= pair(i, a, typename M::vec(-xai), r);
+      m.water_soil.for_each(a, [&](const auto& pr) {
+        f -= pair(pr.j, a, typename M::vec(-pr.grad));
       });
       m.water_acc[a] += f / mw[a];
     });
@@ -436,8 +438,6 @@ struct DarcyDrag {
   template <class M>
   void coefficients(M& m) const {
     using T = typename M::scalar_type;
-    const auto& xs = m.soil.template get<field::Position>();
-    const auto& xw = m.water.template get<field::Position>();
     const index_t ns = m.soil.owned_size();
     const index_t nw = m.water.owned_size();
     std::vector<T>& ss = sum_s_;
@@ -446,15 +446,17 @@ struct DarcyDrag {
     sw.assign(nw, T(0));
     parallel_for(ns, [&](index_t i) {
       T s = T(0);
-      m.water_cells.for_each_neighbour(xs[i], [&](index_t a, const typename M::vec&, T r) {
-        if (a < nw) s += m.water_volume[a] * m.kernel.value(r);
+      m.soil_water.for_each(i, [&](const auto& pr) {
+        const index_t a = pr.j;
+        if (a < nw) s += m.water_volume[a] * pr.w;
       });
       ss[i] = s;
     });
     parallel_for(nw, [&](index_t a) {
       T s = T(0);
-      m.soil_cells.for_each_neighbour(xw[a], [&](index_t i, const typename M::vec&, T r) {
-        if (i < ns) s += m.soil_volume[i] * m.kernel.value(r);
+      m.water_soil.for_each(a, [&](const auto& pr) {
+        const index_t i = pr.j;
+        if (i < ns) s += m.soil_volume[i] * pr.w;
       });
       sw[a] = s;
     });
@@ -474,24 +476,21 @@ struct DarcyDrag {
   template <class M, class F>
   void for_pairs(M& m, F&& f) const {
     using T = typename M::scalar_type;
-    const auto& xs = m.soil.template get<field::Position>();
-    const auto& xw = m.water.template get<field::Position>();
     const auto& nw = m.water.template get<field::Porosity>();
     const index_t ns_owned = m.soil.owned_size();
     const index_t nw_owned = m.water.owned_size();
     const T gw = m.water_eos.reference_density() * m.params.gravity_for_darcy / m.params.conductivity;
-    auto coef = [&](index_t i, index_t a, T r) {
-      return m.soil_volume[i] * m.water_volume[a] * nw[a] * nw[a] * gw * m.kernel.value(r) * T(2) /
-             (sum_s_[i] + sum_w_[a]);
+    auto coef = [&](index_t i, index_t a, T w) {
+      return m.soil_volume[i] * m.water_volume[a] * nw[a] * nw[a] * gw * w * T(2) / (sum_s_[i] + sum_w_[a]);
     };
     parallel_for(ns_owned, [&](index_t i) {
-      m.water_cells.for_each_neighbour(xs[i], [&](index_t a, const typename M::vec&, T r) {
-        if (a < nw_owned) f(i, a, coef(i, a, r), true);
+      m.soil_water.for_each(i, [&](const auto& pr) {
+        if (pr.j < nw_owned) f(i, pr.j, coef(i, pr.j, pr.w), true);
       });
     });
     parallel_for(nw_owned, [&](index_t a) {
-      m.soil_cells.for_each_neighbour(xw[a], [&](index_t i, const typename M::vec&, T r) {
-        if (i < ns_owned) f(i, a, coef(i, a, r), false);
+      m.water_soil.for_each(a, [&](const auto& pr) {
+        if (pr.j < ns_owned) f(pr.j, a, coef(pr.j, a, pr.w), false);
       });
     });
   }
@@ -510,7 +509,6 @@ struct WaterViscousStress {
     using T = typename M::scalar_type;
     constexpr int D = M::dim;
     using mat = Mat<D, T>;
-    const auto& x = m.water.template get<field::Position>();
     const auto& v = m.water.template get<field::Velocity>();
     const auto& mass = m.water.template get<field::Mass>();
     const auto& rho = m.water.template get<field::Density>();
@@ -519,8 +517,9 @@ struct WaterViscousStress {
     std::vector<mat> tau(m.water.size(), mat::Zero());
     parallel_for(m.water.owned_size(), [&](index_t a) {
       mat g = mat::Zero();
-      m.water_cells.for_each_neighbour(x[a], [&](index_t b, const typename M::vec& xab, T r) {
-        g.noalias() += m.water_volume[b] * (v[b] - v[a]) * m.kernel.gradient(xab, r).transpose();
+      m.water_water.for_each(a, [&](const auto& pr) {
+        const index_t b = pr.j;
+        g.noalias() += m.water_volume[b] * (v[b] - v[a]) * pr.grad.transpose();
       });
       const mat l = g * m.water_correction[a].transpose();
       tau[a] = mu * (l + l.transpose() - (T(2) / T(3)) * l.trace() * mat::Identity()) * n[a] / (rho[a] * rho[a]);
@@ -528,8 +527,9 @@ struct WaterViscousStress {
     M::extend_to_halo(tau, m.water.owned_size(), m.water_halo);
     parallel_for(m.water.owned_size(), [&](index_t a) {
       typename M::vec acc = M::vec::Zero();
-      m.water_cells.for_each_neighbour(x[a], [&](index_t b, const typename M::vec& xab, T r) {
-        acc.noalias() += mass[b] * (tau[a] + tau[b]) * m.kernel.gradient(xab, r);
+      m.water_water.for_each(a, [&](const auto& pr) {
+        const index_t b = pr.j;
+        acc.noalias() += mass[b] * (tau[a] + tau[b]) * pr.grad;
       });
       m.water_acc[a] += acc;
     });

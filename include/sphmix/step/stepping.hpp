@@ -74,14 +74,20 @@ class SteppingPolicy {
       if constexpr (requires { h.soil_halo(m); }) h.soil_halo(m);
     });
     M::volumes(m.soil, m.soil_volume);
-    m.soil_cells.build(m.soil.template get<field::Position>());
+    const auto& xs = m.soil.template get<field::Position>();
+    const auto& xw = m.water.template get<field::Position>();
+    m.soil_cells.build(xs);
+    m.soil_soil.build(m.kernel, m.soil_cells, xs, m.soil.owned_size());
+    m.water_soil.build(m.kernel, m.soil_cells, xw, m.water.owned_size());
     m.update_water_porosity();
     m.update_pressure();
     boundaries_.each([&](auto& h) {
       if constexpr (requires { h.water_halo(m); }) h.water_halo(m);
     });
     M::volumes(m.water, m.water_volume);
-    m.water_cells.build(m.water.template get<field::Position>());
+    m.water_cells.build(xw);
+    m.water_water.build(m.kernel, m.water_cells, xw, m.water.owned_size());
+    m.soil_water.build(m.kernel, m.water_cells, xs, m.soil.owned_size());
     m.update_kinematics();
     m.clear_rates();
     std::apply([&m](const auto&... t) { (t.accumulate(m), ...); }, terms_);

@@ -1,0 +1,528 @@
+#pragma once
+/// \file
+/// One-dimensional consolidation of a saturated layer (Terzaghi, and Biot with compressible pore
+/// water): the analytic reference the SPH consolidation runs are compared with
+/// (physics.md §2 and §4).
+///
+/// Geometry and conventions:
+/// - The layer has height H [m]; z [m] is the depth below the drained top (z = 0, excess pore
+///   pressure p = 0), the base z = H is impermeable (∂p/∂z = 0). The side walls are smooth, so
+///   the deformation is oedometric (1-D) and the skeleton modulus is the constrained modulus
+///   M = λ + 2G.
+/// - The load σ is the total vertical stress applied at the top, **compression positive** [Pa];
+///   p is the **excess** pore pressure (compression positive) [Pa]; the settlement s is the
+///   downward displacement of the top [m]. Grains are incompressible (Biot coefficient 1).
+/// - Quasi-static: inertia is neglected, so the column's wave ringing after a sudden load
+///   (physics.md §2, "Step loads ring") is not part of this solution.
+///
+/// Governing equation (mass balance of the water plus Darcy's law, σ spatially uniform):
+///   S ∂p/∂t = (k/γ_w) ∂²p/∂z² + (1/M) dσ/dt,   S = n/K_f + 1/M  [1/Pa],
+/// i.e. a diffusion equation with c_v = k/(γ_w S) [m²/s]. A step load σ at t = 0 makes the
+/// undrained pore pressure p₀ = B σ with the loading efficiency B = 1/(M S) ∈ (0, 1], which then
+/// diffuses out through the top:
+///   p(z, t) = σ Σ_m (2B/M_m) sin(M_m z/H) exp(−M_m² T),  M_m = π(2m+1)/2,  T = c_v t/H²,
+///   U(t) = 1 − Σ_m (2/M_m²) exp(−M_m² T)  (degree of consolidation),
+///   s(t) = σ [s₀ + (s_∞ − s₀) U(t)],  s_∞ = H/M,  s₀ = H/(M + K_f/n) = (1 − B) H/M.
+/// Terzaghi is the limit K_f → ∞ (pass +infinity): B = 1, s₀ = 0, c_v = k M/γ_w.
+///
+/// An arbitrary load history σ(t) (for instance the plate stress measured in a run, which lags
+/// the servo target) is handled by Duhamel superposition, p = ∫ p_step(t − τ) dσ(τ), integrated
+/// exactly over each linear piece of the recorded history: see LoadHistory and Biot1D::p.
+///
+/// Everything is in double precision on purpose: this is the reference the (possibly
+/// single-precision) simulation is judged by, so it is not templated on the scalar type.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <numbers>
+#include <span>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace sphmix::verification {
+
+namespace detail {
+
+/// A series term is dropped once its decay factor exp(−M_m² T) is below 1e-16, i.e. once
+/// M_m² T ≥ ln(1e16): the rest of the series is then below double round-off of the sum.
+inline constexpr double series_cutoff = 36.841361487904734;  // ln(1e16)
+
+inline void require(bool ok, const std::string& what) {
+  if (!ok) {
+    throw std::invalid_argument("sphmix::verification: " + what);
+  }
+}
+
+inline std::string number(double x) {
+  std::ostringstream s;
+  s.precision(17);
+  s << x;
+  return s.str();
+}
+
+/// M_m = π(2m+1)/2, the eigenvalues of the drained-top / impermeable-base layer.
+inline double eigenvalue(std::size_t m) {
+  return std::numbers::pi * (2.0 * static_cast<double>(m) + 1.0) / 2.0;
+}
+
+}  // namespace detail
+
+/// A recorded load history σ(t): the applied total vertical stress at the top [Pa], compression
+/// positive, as (time [s], stress [Pa]) samples in non-decreasing time.
+///
+/// Interpretation (the functional form Biot1D integrates exactly):
+/// - σ = 0 before the first sample; at the first sample it jumps to that sample's stress (a step
+///   load if non-zero). To ramp up from zero at t = 0, record (0, 0) first.
+/// - σ is linear between consecutive samples.
+/// - Two samples at the same time are a jump (σ is right-continuous: at that instant it takes
+///   the later sample's value).
+/// - σ stays at the last sample's stress after the last sample.
+class LoadHistory {
+ public:
+  struct Sample {
+    double time;    ///< [s]
+    double stress;  ///< applied total stress, compression positive [Pa]
+  };
+
+  LoadHistory() = default;
+
+  /// From samples in non-decreasing time; throws std::invalid_argument otherwise.
+  explicit LoadHistory(std::span<const Sample> samples) {
+    samples_.reserve(samples.size());
+    for (const Sample& s : samples) {
+      add(s.time, s.stress);
+    }
+  }
+
+  /// A step to `stress` [Pa] at `time` [s].
+  [[nodiscard]] static LoadHistory step(double stress, double time = 0.0) {
+    LoadHistory h;
+    h.add(time, stress);
+    return h;
+  }
+
+  /// A linear ramp from 0 at `start` to `stress` at `start + duration`, then constant.
+  [[nodiscard]] static LoadHistory ramp(double stress, double duration, double start = 0.0) {
+    detail::require(duration > 0.0, "LoadHistory::ramp: duration must be > 0, got " +
+                                         detail::number(duration));
+    LoadHistory h;
+    h.add(start, 0.0);
+    h.add(start + duration, stress);
+    return h;
+  }
+
+  /// Appends a sample. `time` must be finite and not earlier than the last sample's; equal
+  /// times record a jump.
+  void add(double time, double stress) {
+    detail::require(std::isfinite(time) && std::isfinite(stress),
+                    "LoadHistory::add: time and stress must be finite, got (" +
+                        detail::number(time) + ", " + detail::number(stress) + ")");
+    detail::require(samples_.empty() || time >= samples_.back().time,
+                    "LoadHistory::add: time " + detail::number(time) +
+                        " is earlier than the last sample's " +
+                        detail::number(samples_.empty() ? 0.0 : samples_.back().time));
+    samples_.push_back({time, stress});
+  }
+
+  [[nodiscard]] std::span<const Sample> samples() const { return samples_; }
+  [[nodiscard]] std::size_t size() const { return samples_.size(); }
+  [[nodiscard]] bool empty() const { return samples_.empty(); }
+  void reserve(std::size_t n) { samples_.reserve(n); }
+  void clear() { samples_.clear(); }
+
+  /// σ(t) [Pa] under the interpretation above (right-continuous at jumps).
+  [[nodiscard]] double stress(double t) const {
+    if (samples_.empty() || !(t >= samples_.front().time)) {
+      return 0.0;
+    }
+    // First sample strictly later than t: everything before it has time ≤ t.
+    const auto later = std::upper_bound(samples_.begin(), samples_.end(), t,
+                                        [](double x, const Sample& s) { return x < s.time; });
+    if (later == samples_.end()) {
+      return samples_.back().stress;
+    }
+    const Sample& b = *later;
+    const Sample& a = *(later - 1);  // a.time ≤ t < b.time, so the segment is not degenerate
+    return a.stress + (b.stress - a.stress) * ((t - a.time) / (b.time - a.time));
+  }
+
+  /// A subset of the samples whose piecewise-linear interpolant is within `tolerance` [Pa] of
+  /// this one at every time (first, last and jump samples are always kept).
+  ///
+  /// Greedy in one pass, O(size): from each kept sample, the longest run of samples is skipped
+  /// whose chord stays within the tolerance of every skipped sample, tracking the admissible
+  /// chord slopes as an interval. Both histories are linear between their samples, so checking
+  /// at the samples bounds the difference everywhere. A measured plate stress is smooth apart
+  /// from servo noise, so this removes most of a long record.
+  ///
+  /// Effect on the Duhamel response (maximum principle for q = p − Bσ, which diffuses with
+  /// boundary value −Bσ at the top and zero initial value): |Δp| ≤ 2 B tolerance, and
+  /// |Δs| ≤ (H/M) tolerance, since the mean strain is (σ − p̄)/M.
+  [[nodiscard]] LoadHistory compressed(double tolerance) const {
+    detail::require(tolerance >= 0.0 && std::isfinite(tolerance),
+                    "LoadHistory::compressed: tolerance must be finite and >= 0, got " +
+                        detail::number(tolerance));
+    const std::size_t n = samples_.size();
+    if (n <= 2) {
+      return *this;
+    }
+    LoadHistory out;
+    out.samples_.push_back(samples_[0]);
+    std::size_t a = 0;  // last kept sample (the chord's anchor)
+    std::size_t i = 1;  // first sample not yet decided
+    while (i < n) {
+      const Sample& anchor = samples_[a];
+      if (samples_[i].time == anchor.time) {
+        // A jump at the anchor: both sides of it must be kept.
+        out.samples_.push_back(samples_[i]);
+        a = i++;
+        continue;
+      }
+      double lo = -std::numeric_limits<double>::infinity();
+      double hi = std::numeric_limits<double>::infinity();
+      std::size_t best = i;
+      for (std::size_t k = i; k < n; ++k) {
+        if (k > i && samples_[k].time == samples_[k - 1].time) {
+          break;  // sample k − 1 starts a jump, so no chord may pass over it
+        }
+        const double dt = samples_[k].time - anchor.time;
+        const double slope = (samples_[k].stress - anchor.stress) / dt;
+        if (slope >= lo && slope <= hi) {
+          best = k;  // the chord anchor → k is within tolerance of samples a+1 … k−1
+        }
+        lo = std::max(lo, (samples_[k].stress - tolerance - anchor.stress) / dt);
+        hi = std::min(hi, (samples_[k].stress + tolerance - anchor.stress) / dt);
+        if (lo > hi) {
+          break;  // no chord from the anchor can pass within tolerance of all of a+1 … k
+        }
+      }
+      out.samples_.push_back(samples_[best]);
+      a = best;
+      i = best + 1;
+    }
+    return out;
+  }
+
+ private:
+  std::vector<Sample> samples_;
+};
+
+/// The 1-D consolidation solution for one layer and material (see the file comment).
+///
+/// Accuracy: every series is summed until the decay factor of the next term is below 1e-16
+/// (M_m² T ≥ ln 1e16, about (2/π)√(37/T)/2 terms), so results are accurate to round-off
+/// (≈ 1e-15 relative) for T ≥ T_min = 3.73/N², N = max_terms() (T_min ≈ 5e-11 by default).
+/// Below T_min the series is truncated at N terms: p_step then carries a Gibbs-type error of
+/// order 1/(πN) (≈ 1e-6 B by default) away from the drained top and U an error below 1/(π²N).
+/// The Duhamel integrals are much less sensitive: a linear piece of the history ending at t is
+/// summed in closed form, and only jumps younger than T_min see the truncation.
+class Biot1D {
+ public:
+  /// Default cap on the number of series terms (see the class comment for its accuracy).
+  static constexpr std::size_t default_max_terms = std::size_t{1} << 18;
+
+  /// \param height              layer height H [m], > 0
+  /// \param constrained_modulus M = λ + 2G of the skeleton [Pa], > 0
+  /// \param fluid_bulk_modulus  K_f of the pore water [Pa], > 0; +infinity for Terzaghi
+  /// \param porosity            n ∈ (0, 1]
+  /// \param conductivity        hydraulic conductivity k [m/s], > 0 (Darcy: q = −(k/γ_w)∇p)
+  /// \param unit_weight_water   γ_w = ρ̃_f g [N/m³], > 0
+  Biot1D(double height, double constrained_modulus, double fluid_bulk_modulus, double porosity,
+         double conductivity, double unit_weight_water)
+      : height_(height), modulus_(constrained_modulus), fluid_modulus_(fluid_bulk_modulus),
+        porosity_(porosity), conductivity_(conductivity), unit_weight_(unit_weight_water) {
+    using detail::number;
+    using detail::require;
+    require(height > 0.0 && std::isfinite(height), "Biot1D: height must be > 0, got " + number(height));
+    require(constrained_modulus > 0.0 && std::isfinite(constrained_modulus),
+            "Biot1D: constrained modulus M must be > 0, got " + number(constrained_modulus));
+    require(fluid_bulk_modulus > 0.0,
+            "Biot1D: fluid bulk modulus K_f must be > 0 (infinity for Terzaghi), got " +
+                number(fluid_bulk_modulus));
+    require(porosity > 0.0 && porosity <= 1.0, "Biot1D: porosity must be in (0, 1], got " + number(porosity));
+    require(conductivity > 0.0 && std::isfinite(conductivity),
+            "Biot1D: conductivity k must be > 0, got " + number(conductivity));
+    require(unit_weight_water > 0.0 && std::isfinite(unit_weight_water),
+            "Biot1D: unit weight of water must be > 0, got " + number(unit_weight_water));
+    // Written as ratios so that K_f = ∞ gives exactly S = 1/M, B = 1 and s₀ = 0.
+    const double ratio = porosity * constrained_modulus / fluid_bulk_modulus;  // n M / K_f
+    storage_ = (1.0 + ratio) / constrained_modulus;
+    efficiency_ = 1.0 / (1.0 + ratio);
+    cv_ = conductivity / (unit_weight_water * storage_);
+  }
+
+  [[nodiscard]] double height() const { return height_; }                 ///< H [m]
+  [[nodiscard]] double constrained_modulus() const { return modulus_; }   ///< M [Pa]
+  [[nodiscard]] double fluid_bulk_modulus() const { return fluid_modulus_; }  ///< K_f [Pa]
+  [[nodiscard]] double porosity() const { return porosity_; }             ///< n [-]
+  [[nodiscard]] double conductivity() const { return conductivity_; }     ///< k [m/s]
+  [[nodiscard]] double unit_weight_water() const { return unit_weight_; }  ///< γ_w [N/m³]
+
+  /// Storage S = n/K_f + 1/M [1/Pa]: volume of water expelled per unit volume per unit rise of
+  /// effective stress at constant total stress, the capacity term of the diffusion equation.
+  [[nodiscard]] double storage() const { return storage_; }
+  /// Consolidation coefficient c_v = k/(γ_w S) [m²/s].
+  [[nodiscard]] double consolidation_coefficient() const { return cv_; }
+  /// Loading efficiency B = 1/(M S) [-]: undrained pore pressure per unit step load (1 for
+  /// Terzaghi; smaller when the water is compressible, since the skeleton then takes a share).
+  [[nodiscard]] double loading_efficiency() const { return efficiency_; }
+  /// Time factor T = c_v t/H² [-] of time t [s].
+  [[nodiscard]] double time_factor(double t) const { return cv_ * t / (height_ * height_); }
+  /// Undrained (immediate) settlement per unit load s₀ = H/(M + K_f/n) = (1 − B) H/M [m/Pa].
+  [[nodiscard]] double initial_settlement() const { return (1.0 - efficiency_) * height_ / modulus_; }
+  /// Drained (final) settlement per unit load s_∞ = H/M [m/Pa].
+  [[nodiscard]] double final_settlement() const { return height_ / modulus_; }
+
+  /// Cap on the number of series terms; raise it for accuracy at T below 3.73/N².
+  [[nodiscard]] std::size_t max_terms() const { return max_terms_; }
+  void set_max_terms(std::size_t n) {
+    detail::require(n >= 1, "Biot1D::set_max_terms: need at least one term");
+    max_terms_ = n;
+  }
+
+  /// Number of series terms needed at time factor T: the smallest N with M_N² T ≥ ln 1e16,
+  /// capped at max_terms() (also used for T ≤ 0, where the series does not converge).
+  [[nodiscard]] std::size_t terms_for(double time_factor) const {
+    if (!(time_factor > 0.0)) {
+      return max_terms_;
+    }
+    // M_N ≥ √(L/T)  ⇔  N ≥ √(L/T)/π − 1/2.
+    const double need = std::sqrt(detail::series_cutoff / time_factor) / std::numbers::pi - 0.5;
+    if (!(need < static_cast<double>(max_terms_))) {
+      return max_terms_;
+    }
+    return std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(need)));
+  }
+
+  /// Excess pore pressure per unit step load applied at t = 0 [Pa/Pa] at depth z ∈ [0, H] [m]
+  /// and time t [s]: p/σ = Σ_m (2B/M_m) sin(M_m z/H) exp(−M_m² T).
+  /// Exactly 0 for t < 0 (not loaded yet) and at z = 0 (drained); B at t = 0 for z > 0, where
+  /// the series converges only conditionally.
+  [[nodiscard]] double p_step(double z, double t) const {
+    check_depth(z, "p_step");
+    detail::require(!std::isnan(t), "Biot1D::p_step: time is NaN");
+    if (t < 0.0 || z == 0.0) {
+      return 0.0;
+    }
+    if (t == 0.0) {
+      return efficiency_;
+    }
+    const double tf = time_factor(t);
+    const double zeta = z / height_;
+    const std::size_t terms = terms_for(tf);
+    double sum = 0.0;
+    for (std::size_t m = 0; m < terms; ++m) {
+      const double mm = detail::eigenvalue(m);
+      sum += std::sin(mm * zeta) / mm * std::exp(-mm * mm * tf);
+    }
+    return 2.0 * efficiency_ * sum;
+  }
+
+  /// Degree of consolidation U(t) = 1 − Σ_m (2/M_m²) exp(−M_m² T) [-]: the fraction of the
+  /// undrained mean excess pore pressure dissipated, U = 1 − p̄/(Bσ). 0 for t ≤ 0, → 1.
+  [[nodiscard]] double degree_of_consolidation(double t) const {
+    detail::require(!std::isnan(t), "Biot1D::degree_of_consolidation: time is NaN");
+    if (t <= 0.0) {
+      return 0.0;
+    }
+    const double tf = time_factor(t);
+    const std::size_t terms = terms_for(tf);
+    double sum = 0.0;
+    for (std::size_t m = 0; m < terms; ++m) {
+      const double mm = detail::eigenvalue(m);
+      sum += 2.0 / (mm * mm) * std::exp(-mm * mm * tf);
+    }
+    return 1.0 - sum;
+  }
+
+  /// Settlement per unit step load applied at t = 0 [m/Pa]: s₀ + (s_∞ − s₀) U(t); 0 for t < 0.
+  [[nodiscard]] double settlement_step(double t) const {
+    detail::require(!std::isnan(t), "Biot1D::settlement_step: time is NaN");
+    if (t < 0.0) {
+      return 0.0;
+    }
+    const double s0 = initial_settlement();
+    return s0 + (final_settlement() - s0) * degree_of_consolidation(t);
+  }
+
+  /// Excess pore pressure [Pa] at depth z ∈ [0, H] [m] and time t [s] under the load history
+  /// `load` (Duhamel): p(z, t) = ∫ p_step(z, t − τ) dσ(τ), exact for the piecewise-linear σ.
+  [[nodiscard]] double p(const LoadHistory& load, double z, double t) const {
+    const double depth[1] = {z};
+    return p_profile(load, depth, t).front();
+  }
+
+  /// p at several depths [m] at one time t [s]; the history is integrated once per mode, then
+  /// each depth costs one sine per mode. Cost O(samples × modes) per call, where a sample of
+  /// age a only enters the modes with M_m² c_v a/H² < ln 1e16.
+  [[nodiscard]] std::vector<double> p_profile(const LoadHistory& load, std::span<const double> depths,
+                                              double t) const {
+    for (const double z : depths) {
+      check_depth(z, "p");
+    }
+    const Modes md = modes(load, t);
+    std::vector<double> out(depths.size(), 0.0);
+    // 2B/M_m times the modal amplitude, shared by all depths.
+    std::vector<double> coeff(md.v.size());
+    for (std::size_t m = 0; m < md.v.size(); ++m) {
+      coeff[m] = 2.0 * efficiency_ / detail::eigenvalue(m) * md.v[m];
+    }
+    const double tau = height_ * height_ / cv_;  // consolidation time scale H²/c_v [s]
+    for (std::size_t i = 0; i < depths.size(); ++i) {
+      const double zeta = depths[i] / height_;
+      if (zeta == 0.0) {
+        continue;  // drained boundary: exactly zero
+      }
+      // Closed forms of the slowly converging parts: the jump at t itself (P(z, 0) = B) and the
+      // current slope's steady part, Σ (2/M_m³) sin(M_m ζ) = ζ − ζ²/2.
+      double sum = efficiency_ * md.jump_now + efficiency_ * tau * md.slope_now * zeta * (1.0 - 0.5 * zeta);
+      for (std::size_t m = 0; m < coeff.size(); ++m) {
+        sum += coeff[m] * std::sin(detail::eigenvalue(m) * zeta);
+      }
+      out[i] = sum;
+    }
+    return out;
+  }
+
+  /// Settlement of the top [m] at time t [s] under the load history `load` (Duhamel):
+  /// s(t) = ∫ s_step(t − τ) dσ(τ) with s_step(u) = s_∞ − (s_∞ − s₀) Σ_m (2/M_m²) exp(−M_m² c_v u/H²).
+  [[nodiscard]] double settlement(const LoadHistory& load, double t) const {
+    const Modes md = modes(load, t);
+    double sum = md.jump_now;
+    // Σ (2/M_m²)/λ_m = (H²/c_v) Σ 2/M_m⁴ = H²/(3 c_v): closed form of the current slope's part.
+    sum += md.slope_now * height_ * height_ / (3.0 * cv_);
+    for (std::size_t m = 0; m < md.v.size(); ++m) {
+      const double mm = detail::eigenvalue(m);
+      sum += 2.0 / (mm * mm) * md.v[m];
+    }
+    const double s0 = initial_settlement();
+    const double sf = final_settlement();
+    return sf * load.stress(t) - (sf - s0) * sum;
+  }
+
+ private:
+  /// The history reduced to modal amplitudes at time t, so that
+  ///   p = B J₀ + B (H²/c_v) r₀ (ζ − ζ²/2) + Σ_m (2B/M_m) sin(M_m ζ) v_m,
+  /// where J₀ is the jump at t itself and r₀ the slope of the piece ending at t. With
+  /// λ_m = M_m² c_v/H², each past event of age a contributes to v_m
+  ///   jump J:                          J e^{−λ a}
+  ///   linear piece, slope r, length Δ: r e^{−λ a} (1 − e^{−λΔ})/λ   (a: age of its end)
+  ///   the piece ending at t:           −r₀ e^{−λ a}/λ               (a: age of its start)
+  /// The last line is what remains of ∫ r₀ e^{−λ(t−τ)} dτ once its 1/λ part, whose sum over m
+  /// converges only like 1/M_m³, has been moved into the closed form.
+  struct Modes {
+    double jump_now = 0.0;
+    double slope_now = 0.0;
+    std::vector<double> v;
+  };
+
+  enum class Kind { jump, piece, current };
+  struct Event {
+    double age;     // [s], > 0
+    double length;  // Δ of a piece [s]
+    double weight;  // J [Pa] or r [Pa/s]
+    Kind kind;
+  };
+
+  void check_depth(double z, const char* where) const {
+    detail::require(z >= 0.0 && z <= height_, std::string("Biot1D::") + where + ": depth " +
+                                                  detail::number(z) + " is outside [0, H = " +
+                                                  detail::number(height_) + "]");
+  }
+
+  [[nodiscard]] Modes modes(const LoadHistory& load, double t) const {
+    detail::require(!std::isnan(t), "Biot1D: time is NaN");
+    Modes md;
+    const auto s = load.samples();
+    if (s.empty() || t < s.front().time) {
+      return md;
+    }
+    // k = number of samples with time ≤ t (≥ 1 here).
+    const std::size_t k = static_cast<std::size_t>(
+        std::upper_bound(s.begin(), s.end(), t,
+                         [](double x, const LoadHistory::Sample& a) { return x < a.time; }) -
+        s.begin());
+
+    // Events newest first, so their ages are non-decreasing and each mode can stop at the first
+    // event old enough to have decayed below round-off.
+    std::vector<Event> events;
+    events.reserve(2 * k);
+    for (std::size_t jj = k; jj-- > 0;) {
+      // The piece from sample jj to jj + 1 (clipped at t), if it has started and has length.
+      if (jj + 1 < s.size() && s[jj].time < s[jj + 1].time && s[jj].time < t) {
+        const double r = (s[jj + 1].stress - s[jj].stress) / (s[jj + 1].time - s[jj].time);
+        const double end = std::min(s[jj + 1].time, t);
+        if (end == t) {
+          md.slope_now = r;
+          events.push_back({t - s[jj].time, 0.0, r, Kind::current});
+        } else {
+          events.push_back({t - end, end - s[jj].time, r, Kind::piece});
+        }
+      }
+      // The jump at sample jj: from 0 at the first sample, else from an equal-time predecessor.
+      double jump = 0.0;
+      if (jj == 0) {
+        jump = s[0].stress;
+      } else if (s[jj].time == s[jj - 1].time) {
+        jump = s[jj].stress - s[jj - 1].stress;
+      }
+      if (jump != 0.0) {
+        if (s[jj].time == t) {
+          md.jump_now += jump;
+        } else {
+          events.push_back({t - s[jj].time, 0.0, jump, Kind::jump});
+        }
+      }
+    }
+    if (events.empty()) {
+      return md;
+    }
+
+    const double rate = cv_ / (height_ * height_);  // λ_m = M_m² rate [1/s]
+    const std::size_t terms = terms_for(rate * events.front().age);
+    md.v.assign(terms, 0.0);
+    for (std::size_t m = 0; m < terms; ++m) {
+      const double mm = detail::eigenvalue(m);
+      const double lambda = mm * mm * rate;
+      const double max_age = detail::series_cutoff / lambda;
+      double v = 0.0;
+      for (const Event& e : events) {
+        if (e.age > max_age) {
+          break;  // this and all older events have decayed below 1e-16 in this mode
+        }
+        const double decay = std::exp(-lambda * e.age);
+        switch (e.kind) {
+          case Kind::jump:
+            v += e.weight * decay;
+            break;
+          case Kind::piece:
+            // ∫ over the piece of e^{−λ(t−τ)} dτ, with expm1 so that short pieces keep accuracy.
+            v += e.weight * decay * (-std::expm1(-lambda * e.length)) / lambda;
+            break;
+          case Kind::current:
+            v -= e.weight * decay / lambda;
+            break;
+        }
+      }
+      md.v[m] = v;
+    }
+    return md;
+  }
+
+  double height_;
+  double modulus_;
+  double fluid_modulus_;
+  double porosity_;
+  double conductivity_;
+  double unit_weight_;
+  double storage_ = 0.0;
+  double efficiency_ = 0.0;
+  double cv_ = 0.0;
+  std::size_t max_terms_ = default_max_terms;
+};
+
+}  // namespace sphmix::verification

@@ -12,6 +12,7 @@
 #include <sphmix/neighbour/concepts.hpp>
 #include <sphmix/parallel/for_each.hpp>
 
+#include <algorithm>
 #include <vector>
 
 namespace sphmix {
@@ -30,26 +31,50 @@ class PairList {
   };
 
   /// Finds the neighbours of the first `count` targets (Dim × N positions) in `search`.
+  /// One search pass: the targets are cut into one contiguous chunk per thread, each chunk
+  /// collects its pairs in its own buffer, and the buffers are concatenated in chunk order,
+  /// so the result does not depend on the thread count.
   template <SmoothingKernel K, NeighbourSearch S>
   void build(const K& kernel, const S& search, const std::vector<Vec<Dim, T>>& targets, index_t count) {
     offset_.assign(count + 1, 0);
-    parallel_for(count, [&](index_t i) {
-      index_t c = 0;
-      search.for_each_neighbour(targets[i], [&c](index_t, const Vec<Dim, T>&, T) { ++c; });
-      offset_[i + 1] = c;
+    const index_t chunks = std::max<index_t>(1, std::min<index_t>(static_cast<index_t>(max_threads()), count));
+    chunk_.resize(chunks);
+    parallel_for(chunks, [&](index_t c) {
+      const index_t b = count * c / chunks;
+      const index_t e = count * (c + 1) / chunks;
+      auto& buf = chunk_[c];
+      buf.clear();
+      for (index_t i = b; i < e; ++i) {
+        search.for_each_neighbour(targets[i], [&](index_t j, const Vec<Dim, T>& xij, T r) {
+          buf.push_back(Pair{j, r, kernel.value(r), xij, kernel.gradient(xij, r)});
+        });
+        offset_[i + 1] = buf.size();  // cumulative within the chunk, fixed up below
+      }
     });
-    for (index_t i = 0; i < count; ++i) offset_[i + 1] += offset_[i];
-    pairs_.resize(offset_[count]);
-    parallel_for(count, [&](index_t i) {
-      index_t k = offset_[i];
-      search.for_each_neighbour(targets[i], [&](index_t j, const Vec<Dim, T>& xij, T r) {
-        pairs_[k++] = Pair{j, r, kernel.value(r), xij, kernel.gradient(xij, r)};
-      });
+    // Chunk-local cumulative counts → global offsets.
+    index_t base = 0;
+    std::vector<index_t> chunk_base(chunks);
+    for (index_t c = 0; c < chunks; ++c) {
+      chunk_base[c] = base;
+      base += chunk_[c].size();
+    }
+    pairs_.resize(base);
+    parallel_for(chunks, [&](index_t c) {
+      const index_t b = count * c / chunks;
+      const index_t e = count * (c + 1) / chunks;
+      for (index_t i = b; i < e; ++i) offset_[i + 1] += chunk_base[c];
+      std::copy(chunk_[c].begin(), chunk_[c].end(), pairs_.begin() + static_cast<std::ptrdiff_t>(chunk_base[c]));
     });
   }
 
   [[nodiscard]] index_t targets() const { return offset_.empty() ? 0 : offset_.size() - 1; }
   [[nodiscard]] index_t size() const { return pairs_.size(); }
+
+  /// Pairs of target i are entries [begin(i), end(i)) of the list, for terms that keep
+  /// per-pair values of their own in arrays of size().
+  [[nodiscard]] index_t begin(index_t i) const { return offset_[i]; }
+  [[nodiscard]] index_t end(index_t i) const { return offset_[i + 1]; }
+  [[nodiscard]] const Pair& operator[](index_t k) const { return pairs_[k]; }
 
   /// Calls f(pair) for every neighbour of target i, in search order.
   template <class F>
@@ -61,6 +86,7 @@ class PairList {
  private:
   std::vector<index_t> offset_;
   std::vector<Pair> pairs_;
+  std::vector<std::vector<Pair>> chunk_;  // per-thread build buffers, kept to reuse capacity
 };
 
 }  // namespace sphmix

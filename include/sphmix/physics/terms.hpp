@@ -294,6 +294,12 @@ struct SoilArtificialStress {
     bool any = false;
     for (index_t i = 0; i < nall; ++i) {
       const Mat<D, T> si = s[i].template topLeftCorner<D, D>();
+      rt[i].setZero();
+      // Cheap test first: every eigenvalue lies in a Gershgorin disc, so if no disc reaches
+      // above zero there is no tensile principal stress and no eigen-solve is needed.
+      T gersh = -std::numeric_limits<T>::infinity();
+      for (int r = 0; r < D; ++r) gersh = std::max(gersh, si(r, r) + (si.row(r).cwiseAbs().sum() - std::abs(si(r, r))));
+      if (gersh <= T(0)) continue;
       Eigen::SelfAdjointEigenSolver<Mat<D, T>> es(si);
       Vec<D, T> rp = Vec<D, T>::Zero();
       for (int k = 0; k < D; ++k) {
@@ -380,17 +386,25 @@ struct DarcyDrag {
   void accumulate(M& m) const {
     coefficients(m);
     if (integration != DragIntegration::explicit_) return;
-    using T = typename M::scalar_type;
     const auto& vs = m.soil.template get<field::Velocity>();
     const auto& vw = m.water.template get<field::Velocity>();
     const auto& ms = m.soil.template get<field::Mass>();
     const auto& mw = m.water.template get<field::Mass>();
-    for_pairs(m, [&](index_t i, index_t a, T c, bool soil_side) {
-      if (soil_side) {
-        m.soil_acc[i] += c * (vw[a] - vs[i]) / ms[i];
-      } else {
-        m.water_acc[a] += c * (vs[i] - vw[a]) / mw[a];
+    parallel_for(m.soil.owned_size(), [&](index_t i) {
+      typename M::vec f = M::vec::Zero();
+      for (index_t k = m.soil_water.begin(i); k < m.soil_water.end(i); ++k) {
+        const index_t a = m.soil_water[k].j;
+        if (a < m.water.owned_size()) f += c_soil_[k] * (vw[a] - vs[i]);
       }
+      m.soil_acc[i] += f / ms[i];
+    });
+    parallel_for(m.water.owned_size(), [&](index_t a) {
+      typename M::vec f = M::vec::Zero();
+      for (index_t k = m.water_soil.begin(a); k < m.water_soil.end(a); ++k) {
+        const index_t i = m.water_soil[k].j;
+        if (i < m.soil.owned_size()) f += c_water_[k] * (vs[i] - vw[a]);
+      }
+      m.water_acc[a] += f / mw[a];
     });
   }
 
@@ -399,24 +413,36 @@ struct DarcyDrag {
                        std::vector<typename M::vec>& vw) const {
     if (integration != DragIntegration::implicit) return;
     using T = typename M::scalar_type;
+    using vec = typename M::vec;
     const auto& ms = m.soil.template get<field::Mass>();
     const auto& mw = m.water.template get<field::Mass>();
     // A held skeleton is infinitely heavy: 1/m_i = 0.
     auto inv_ms = [&](index_t i) { return m.soil_held ? T(0) : T(1) / ms[i]; };
-    std::vector<typename M::vec> dvs(vs.size(), M::vec::Zero()), dvw(vw.size(), M::vec::Zero());
     auto impulse = [&](index_t i, index_t a, T c) {
       const T denom = T(1) + dt * (total_s_[i] * inv_ms(i) + total_w_[a] / mw[a]);
-      return typename M::vec(c * dt * (vw[a] - vs[i]) / denom);
+      return vec(c * dt * (vw[a] - vs[i]) / denom);
     };
-    for_pairs(m, [&](index_t i, index_t a, T c, bool soil_side) {
-      if (soil_side) {
-        dvs[i] += impulse(i, a, c) * inv_ms(i);
-      } else {
-        dvw[a] -= impulse(i, a, c) / mw[a];
+    // Gather both sides from the velocities before the update, then apply.
+    std::vector<vec> dv_soil(m.soil.owned_size(), vec::Zero());
+    std::vector<vec> dv_water(m.water.owned_size(), vec::Zero());
+    parallel_for(m.soil.owned_size(), [&](index_t i) {
+      vec sum = vec::Zero();
+      for (index_t k = m.soil_water.begin(i); k < m.soil_water.end(i); ++k) {
+        const index_t a = m.soil_water[k].j;
+        if (a < m.water.owned_size()) sum += impulse(i, a, c_soil_[k]);
       }
+      dv_soil[i] = sum * inv_ms(i);
     });
-    for (index_t i = 0; i < vs.size(); ++i) vs[i] += dvs[i];
-    for (index_t a = 0; a < vw.size(); ++a) vw[a] += dvw[a];
+    parallel_for(m.water.owned_size(), [&](index_t a) {
+      vec sum = vec::Zero();
+      for (index_t k = m.water_soil.begin(a); k < m.water_soil.end(a); ++k) {
+        const index_t i = m.water_soil[k].j;
+        if (i < m.soil.owned_size()) sum += impulse(i, a, c_water_[k]);
+      }
+      dv_water[a] = -sum / mw[a];
+    });
+    for (index_t i = 0; i < vs.size(); ++i) vs[i] += dv_soil[i];
+    for (index_t a = 0; a < vw.size(); ++a) vw[a] += dv_water[a];
   }
 
   /// Explicit stability limit 2/β (infinite for the implicit treatment).
@@ -434,69 +460,58 @@ struct DarcyDrag {
   }
 
  private:
-  // Kernel sums S and total coefficients C of both phases (owned particles).
+  // Kernel sums S, the pair coefficients c_ia (cached per pair of both lists, computed by the
+  // same expression from both sides) and the particles' totals C.
   template <class M>
   void coefficients(M& m) const {
     using T = typename M::scalar_type;
+    const auto& nw = m.water.template get<field::Porosity>();
     const index_t ns = m.soil.owned_size();
-    const index_t nw = m.water.owned_size();
-    std::vector<T>& ss = sum_s_;
-    std::vector<T>& sw = sum_w_;
-    ss.assign(ns, T(0));
-    sw.assign(nw, T(0));
+    const index_t na = m.water.owned_size();
+    sum_s_.assign(ns, T(0));
+    sum_w_.assign(na, T(0));
     parallel_for(ns, [&](index_t i) {
       T s = T(0);
       m.soil_water.for_each(i, [&](const auto& pr) {
-        const index_t a = pr.j;
-        if (a < nw) s += m.water_volume[a] * pr.w;
+        if (pr.j < na) s += m.water_volume[pr.j] * pr.w;
       });
-      ss[i] = s;
+      sum_s_[i] = s;
     });
-    parallel_for(nw, [&](index_t a) {
+    parallel_for(na, [&](index_t a) {
       T s = T(0);
       m.water_soil.for_each(a, [&](const auto& pr) {
-        const index_t i = pr.j;
-        if (i < ns) s += m.soil_volume[i] * pr.w;
+        if (pr.j < ns) s += m.soil_volume[pr.j] * pr.w;
       });
-      sw[a] = s;
+      sum_w_[a] = s;
     });
-    total_s_.assign(ns, T(0));
-    total_w_.assign(nw, T(0));
-    for_pairs(m, [&](index_t i, index_t a, T c, bool soil_side) {
-      if (soil_side) {
-        total_s_[i] += c;
-      } else {
-        total_w_[a] += c;
-      }
-    });
-  }
-
-  // Calls f(i, a, c_ia, soil_side) for every owned pair, once from the soil side (gathering
-  // into i) and once from the water side (gathering into a), in parallel over the gatherer.
-  template <class M, class F>
-  void for_pairs(M& m, F&& f) const {
-    using T = typename M::scalar_type;
-    const auto& nw = m.water.template get<field::Porosity>();
-    const index_t ns_owned = m.soil.owned_size();
-    const index_t nw_owned = m.water.owned_size();
     const T gw = m.water_eos.reference_density() * m.params.gravity_for_darcy / m.params.conductivity;
     auto coef = [&](index_t i, index_t a, T w) {
       return m.soil_volume[i] * m.water_volume[a] * nw[a] * nw[a] * gw * w * T(2) / (sum_s_[i] + sum_w_[a]);
     };
-    parallel_for(ns_owned, [&](index_t i) {
-      m.soil_water.for_each(i, [&](const auto& pr) {
-        if (pr.j < nw_owned) f(i, pr.j, coef(i, pr.j, pr.w), true);
-      });
+    c_soil_.assign(m.soil_water.size(), T(0));
+    c_water_.assign(m.water_soil.size(), T(0));
+    total_s_.assign(ns, T(0));
+    total_w_.assign(na, T(0));
+    parallel_for(ns, [&](index_t i) {
+      T total = T(0);
+      for (index_t k = m.soil_water.begin(i); k < m.soil_water.end(i); ++k) {
+        const auto& pr = m.soil_water[k];
+        if (pr.j < na) total += (c_soil_[k] = coef(i, pr.j, pr.w));
+      }
+      total_s_[i] = total;
     });
-    parallel_for(nw_owned, [&](index_t a) {
-      m.water_soil.for_each(a, [&](const auto& pr) {
-        if (pr.j < ns_owned) f(pr.j, a, coef(pr.j, a, pr.w), false);
-      });
+    parallel_for(na, [&](index_t a) {
+      T total = T(0);
+      for (index_t k = m.water_soil.begin(a); k < m.water_soil.end(a); ++k) {
+        const auto& pr = m.water_soil[k];
+        if (pr.j < ns) total += (c_water_[k] = coef(pr.j, a, pr.w));
+      }
+      total_w_[a] = total;
     });
   }
 
   // Workspace of the current evaluation (mutable: a term is a value policy, this is scratch).
-  mutable std::vector<double> sum_s_, sum_w_, total_s_, total_w_;
+  mutable std::vector<double> sum_s_, sum_w_, total_s_, total_w_, c_soil_, c_water_;
 };
 
 /// Newtonian viscous stress of the water (eq. 24–25), τ = μ_f (L + Lᵀ − ⅔ tr L I), and its

@@ -65,9 +65,7 @@ inline std::string number(double x) {
 }
 
 /// M_m = π(2m+1)/2, the eigenvalues of the drained-top / impermeable-base layer.
-inline double eigenvalue(std::size_t m) {
-  return std::numbers::pi * (2.0 * static_cast<double>(m) + 1.0) / 2.0;
-}
+inline double eigenvalue(std::size_t m) { return std::numbers::pi * (2.0 * static_cast<double>(m) + 1.0) / 2.0; }
 
 }  // namespace detail
 
@@ -107,8 +105,7 @@ class LoadHistory {
 
   /// A linear ramp from 0 at `start` to `stress` at `start + duration`, then constant.
   [[nodiscard]] static LoadHistory ramp(double stress, double duration, double start = 0.0) {
-    detail::require(duration > 0.0, "LoadHistory::ramp: duration must be > 0, got " +
-                                         detail::number(duration));
+    detail::require(duration > 0.0, "LoadHistory::ramp: duration must be > 0, got " + detail::number(duration));
     LoadHistory h;
     h.add(start, 0.0);
     h.add(start + duration, stress);
@@ -119,11 +116,10 @@ class LoadHistory {
   /// times record a jump.
   void add(double time, double stress) {
     detail::require(std::isfinite(time) && std::isfinite(stress),
-                    "LoadHistory::add: time and stress must be finite, got (" +
-                        detail::number(time) + ", " + detail::number(stress) + ")");
+                    "LoadHistory::add: time and stress must be finite, got (" + detail::number(time) + ", " +
+                        detail::number(stress) + ")");
     detail::require(samples_.empty() || time >= samples_.back().time,
-                    "LoadHistory::add: time " + detail::number(time) +
-                        " is earlier than the last sample's " +
+                    "LoadHistory::add: time " + detail::number(time) + " is earlier than the last sample's " +
                         detail::number(samples_.empty() ? 0.0 : samples_.back().time));
     samples_.push_back({time, stress});
   }
@@ -140,8 +136,8 @@ class LoadHistory {
       return 0.0;
     }
     // First sample strictly later than t: everything before it has time ≤ t.
-    const auto later = std::upper_bound(samples_.begin(), samples_.end(), t,
-                                        [](double x, const Sample& s) { return x < s.time; });
+    const auto later =
+        std::upper_bound(samples_.begin(), samples_.end(), t, [](double x, const Sample& s) { return x < s.time; });
     if (later == samples_.end()) {
       return samples_.back().stress;
     }
@@ -164,8 +160,7 @@ class LoadHistory {
   /// |Δs| ≤ (H/M) tolerance, since the mean strain is (σ − p̄)/M.
   [[nodiscard]] LoadHistory compressed(double tolerance) const {
     detail::require(tolerance >= 0.0 && std::isfinite(tolerance),
-                    "LoadHistory::compressed: tolerance must be finite and >= 0, got " +
-                        detail::number(tolerance));
+                    "LoadHistory::compressed: tolerance must be finite and >= 0, got " + detail::number(tolerance));
     const std::size_t n = samples_.size();
     if (n <= 2) {
       return *this;
@@ -216,10 +211,12 @@ class LoadHistory {
 /// Accuracy: every series is summed until the decay factor of the next term is below 1e-16
 /// (M_m² T ≥ ln 1e16, about (2/π)√(37/T)/2 terms), so results are accurate to round-off
 /// (≈ 1e-15 relative) for T ≥ T_min = 3.73/N², N = max_terms() (T_min ≈ 5e-11 by default).
-/// Below T_min the series is truncated at N terms: p_step then carries a Gibbs-type error of
-/// order 1/(πN) (≈ 1e-6 B by default) away from the drained top and U an error below 1/(π²N).
-/// The Duhamel integrals are much less sensitive: a linear piece of the history ending at t is
-/// summed in closed form, and only jumps younger than T_min see the truncation.
+/// Below T_min the series is truncated at N terms. The omitted tail of the step response is
+/// then bounded by Abel summation, |Δp_step| ≤ 4B/(π(2N+1) sin(πz/2H)) (≈ 2.4e-6 B at the
+/// base, growing toward the drained top, where the exact profile is steepest), and
+/// |ΔU| ≤ 2/(π²N). The Duhamel integrals are much less sensitive: the linear piece of the
+/// history that ends at t is summed in closed form, a truncated piece of slope r errs by at most
+/// 0.04 r H²/(c_v N²), and only jumps younger than T_min H²/c_v see the Gibbs bound above.
 class Biot1D {
  public:
   /// Default cap on the number of series terms (see the class comment for its accuracy).
@@ -231,18 +228,21 @@ class Biot1D {
   /// \param porosity            n ∈ (0, 1]
   /// \param conductivity        hydraulic conductivity k [m/s], > 0 (Darcy: q = −(k/γ_w)∇p)
   /// \param unit_weight_water   γ_w = ρ̃_f g [N/m³], > 0
-  Biot1D(double height, double constrained_modulus, double fluid_bulk_modulus, double porosity,
-         double conductivity, double unit_weight_water)
-      : height_(height), modulus_(constrained_modulus), fluid_modulus_(fluid_bulk_modulus),
-        porosity_(porosity), conductivity_(conductivity), unit_weight_(unit_weight_water) {
+  Biot1D(double height, double constrained_modulus, double fluid_bulk_modulus, double porosity, double conductivity,
+         double unit_weight_water)
+      : height_(height),
+        modulus_(constrained_modulus),
+        fluid_modulus_(fluid_bulk_modulus),
+        porosity_(porosity),
+        conductivity_(conductivity),
+        unit_weight_(unit_weight_water) {
     using detail::number;
     using detail::require;
     require(height > 0.0 && std::isfinite(height), "Biot1D: height must be > 0, got " + number(height));
     require(constrained_modulus > 0.0 && std::isfinite(constrained_modulus),
             "Biot1D: constrained modulus M must be > 0, got " + number(constrained_modulus));
     require(fluid_bulk_modulus > 0.0,
-            "Biot1D: fluid bulk modulus K_f must be > 0 (infinity for Terzaghi), got " +
-                number(fluid_bulk_modulus));
+            "Biot1D: fluid bulk modulus K_f must be > 0 (infinity for Terzaghi), got " + number(fluid_bulk_modulus));
     require(porosity > 0.0 && porosity <= 1.0, "Biot1D: porosity must be in (0, 1], got " + number(porosity));
     require(conductivity > 0.0 && std::isfinite(conductivity),
             "Biot1D: conductivity k must be > 0, got " + number(conductivity));
@@ -255,12 +255,12 @@ class Biot1D {
     cv_ = conductivity / (unit_weight_water * storage_);
   }
 
-  [[nodiscard]] double height() const { return height_; }                 ///< H [m]
-  [[nodiscard]] double constrained_modulus() const { return modulus_; }   ///< M [Pa]
+  [[nodiscard]] double height() const { return height_; }                     ///< H [m]
+  [[nodiscard]] double constrained_modulus() const { return modulus_; }       ///< M [Pa]
   [[nodiscard]] double fluid_bulk_modulus() const { return fluid_modulus_; }  ///< K_f [Pa]
-  [[nodiscard]] double porosity() const { return porosity_; }             ///< n [-]
-  [[nodiscard]] double conductivity() const { return conductivity_; }     ///< k [m/s]
-  [[nodiscard]] double unit_weight_water() const { return unit_weight_; }  ///< γ_w [N/m³]
+  [[nodiscard]] double porosity() const { return porosity_; }                 ///< n [-]
+  [[nodiscard]] double conductivity() const { return conductivity_; }         ///< k [m/s]
+  [[nodiscard]] double unit_weight_water() const { return unit_weight_; }     ///< γ_w [N/m³]
 
   /// Storage S = n/K_f + 1/M [1/Pa]: volume of water expelled per unit volume per unit rise of
   /// effective stress at constant total stress, the capacity term of the diffusion equation.
@@ -284,14 +284,14 @@ class Biot1D {
     max_terms_ = n;
   }
 
-  /// Number of series terms needed at time factor T: the smallest N with M_N² T ≥ ln 1e16,
+  /// Number of series terms needed at time factor `tf` = T: the smallest N with M_N² T ≥ ln 1e16,
   /// capped at max_terms() (also used for T ≤ 0, where the series does not converge).
-  [[nodiscard]] std::size_t terms_for(double time_factor) const {
-    if (!(time_factor > 0.0)) {
+  [[nodiscard]] std::size_t terms_for(double tf) const {
+    if (!(tf > 0.0)) {
       return max_terms_;
     }
     // M_N ≥ √(L/T)  ⇔  N ≥ √(L/T)/π − 1/2.
-    const double need = std::sqrt(detail::series_cutoff / time_factor) / std::numbers::pi - 0.5;
+    const double need = std::sqrt(detail::series_cutoff / tf) / std::numbers::pi - 0.5;
     if (!(need < static_cast<double>(max_terms_))) {
       return max_terms_;
     }
@@ -359,8 +359,7 @@ class Biot1D {
   /// p at several depths [m] at one time t [s]; the history is integrated once per mode, then
   /// each depth costs one sine per mode. Cost O(samples × modes) per call, where a sample of
   /// age a only enters the modes with M_m² c_v a/H² < ln 1e16.
-  [[nodiscard]] std::vector<double> p_profile(const LoadHistory& load, std::span<const double> depths,
-                                              double t) const {
+  [[nodiscard]] std::vector<double> p_profile(const LoadHistory& load, std::span<const double> depths, double t) const {
     for (const double z : depths) {
       check_depth(z, "p");
     }
@@ -429,9 +428,8 @@ class Biot1D {
   };
 
   void check_depth(double z, const char* where) const {
-    detail::require(z >= 0.0 && z <= height_, std::string("Biot1D::") + where + ": depth " +
-                                                  detail::number(z) + " is outside [0, H = " +
-                                                  detail::number(height_) + "]");
+    detail::require(z >= 0.0 && z <= height_, std::string("Biot1D::") + where + ": depth " + detail::number(z) +
+                                                  " is outside [0, H = " + detail::number(height_) + "]");
   }
 
   [[nodiscard]] Modes modes(const LoadHistory& load, double t) const {
@@ -443,8 +441,7 @@ class Biot1D {
     }
     // k = number of samples with time ≤ t (≥ 1 here).
     const std::size_t k = static_cast<std::size_t>(
-        std::upper_bound(s.begin(), s.end(), t,
-                         [](double x, const LoadHistory::Sample& a) { return x < a.time; }) -
+        std::upper_bound(s.begin(), s.end(), t, [](double x, const LoadHistory::Sample& a) { return x < a.time; }) -
         s.begin());
 
     // Events newest first, so their ages are non-decreasing and each mode can stop at the first

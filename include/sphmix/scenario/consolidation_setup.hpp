@@ -1,0 +1,102 @@
+#pragma once
+/// \file
+/// Builds the paper's 2-D consolidation problem from a ConsolidationScenario: the particles,
+/// the boundaries (free-slip or no-slip ghost walls left, right and bottom; a servo-controlled
+/// porous plate on top) and the stepping policy. Used by examples/consolidation and by tests;
+/// other codes can start from it for their own oedometer-like set-ups.
+
+#include <sphmix/scenario/consolidation.hpp>
+#include <sphmix/scenario/lattice.hpp>
+#include <sphmix/step/assemblies.hpp>
+
+#include <cmath>
+#include <sstream>
+
+namespace sphmix {
+
+using ConsolidationMixture = StandardMixture<2>;
+using ConsolidationBoundaries = WallsAndPlates<2>;
+/// The paper's assembly (section 3 terms, section 4 boundaries).
+using ConsolidationStep = PaperMixtureStep<ConsolidationBoundaries>;
+
+/// Particles and materials: a saturated layer of superimposed soil and water, at rest,
+/// stress-free, without gravity unless the scenario asks for it.
+inline ConsolidationMixture make_consolidation_mixture(const ConsolidationScenario& s) {
+  MixtureParameters<2> p;
+  p.soil_grain_density = s.soil.grain_density;
+  p.conductivity = s.soil.conductivity;
+  p.water_viscosity = s.water.viscosity;
+  p.gravity = Vec<2, double>(0.0, -s.numerics.gravity);
+  p.spacing = s.geometry.spacing;
+  ConsolidationMixture m(WendlandC2<2>(s.smoothing_length()), LinearElastic<>::from_lame(s.soil.lambda, s.soil.shear_modulus),
+                         TaitWater<>(s.water.density, s.water.sound_speed), p);
+  SaturatedBox<2> box;
+  box.hi = Vec<2, double>(s.geometry.width, s.geometry.height);
+  box.spacing = s.geometry.spacing;
+  box.porosity = s.soil.porosity;
+  box.grain_density = s.soil.grain_density;
+  box.water_density = s.water.density;
+  global_id_t id = 0;
+  fill_saturated_box(box, m.soil, m.water, id);
+  return m;
+}
+
+/// Undrained (coupled) wave speed c_u = √((M + K_f/n)/(ρ_s + ρ_f)) of the initial state.
+inline double undrained_wave_speed(const ConsolidationScenario& s) {
+  const double n = s.soil.porosity;
+  const double rho_mix = (1.0 - n) * s.soil.grain_density + n * s.water.density;
+  return std::sqrt((s.constrained_modulus() + s.water_bulk_modulus() / n) / rho_mix);
+}
+
+/// The servo gain that makes the plate an absorbing boundary for the undrained wave. Eq. 29
+/// moves the plate at v = α A Δt/(2Σm) (σ_g − σ_m): a dashpot of impedance 2Σm/(α A Δt) per
+/// unit area. Matching it to the mixture's ρ_mix c_u, with Σm the top soil layer's mass
+/// ρ_s A Δd, gives α = 2 ρ_s Δd/(Δt ρ_mix c_u): the load then rises within about one wave
+/// transit without ringing. (The paper's α = 0.01 gives a time constant of tens of seconds
+/// for this soil; it can still be set explicitly with load.servo_gain.)
+inline double matched_servo_gain(const ConsolidationScenario& s, double dt) {
+  const double n = s.soil.porosity;
+  const double rho_s = (1.0 - n) * s.soil.grain_density;
+  const double rho_mix = rho_s + n * s.water.density;
+  return 2.0 * rho_s * s.geometry.spacing / (dt * rho_mix * undrained_wave_speed(s));
+}
+
+/// Walls, the servo plate and every term of the paper, configured from the scenario. `dt` is
+/// the time step the run will use (for the automatic servo gain).
+inline ConsolidationStep make_consolidation_step(const ConsolidationScenario& s, double dt) {
+  const double w = s.geometry.width;
+  const double h = s.geometry.height;
+  std::vector<WallPlane<2>> walls{{Vec<2, double>(0, 0), Vec<2, double>(1, 0)},
+                                  {Vec<2, double>(w, 0), Vec<2, double>(-1, 0)},
+                                  {Vec<2, double>(0, 0), Vec<2, double>(0, 1)}};
+  Plate<2>::Options top;
+  top.point = Vec<2, double>(0, h);
+  top.normal = Vec<2, double>(0, -1);
+  top.area = w;
+  top.contact_distance = 0.5 * s.geometry.spacing;
+  top.penetration_factor = s.load.penetration_factor;
+  top.friction = s.load.friction;
+  top.porous = true;
+  top.servo = true;
+  top.servo_gain = s.load.servo_gain > 0 ? s.load.servo_gain : matched_servo_gain(s, dt);
+  const double stress = s.load.stress;
+  const double ramp = s.load.ramp_time;
+  top.target = [stress, ramp](double t) { return ramp > 0 ? stress * std::min(1.0, t / ramp) : stress; };
+  ConsolidationBoundaries b(GhostBox<2>(walls, {Plate<2>(top)}, s.walls.slip));
+  terms::DensityDiffusion diffusion;
+  diffusion.delta = s.numerics.density_diffusion;
+  diffusion.form = s.numerics.diffusion_form;
+  ConsolidationStep step(std::move(b), terms::MassAndPorosity{}, diffusion, terms::EffectiveStressRate{},
+                         terms::EffectiveStressDivergence{}, terms::SoilArtificialViscosity{},
+                         terms::SoilArtificialStress{}, terms::WaterPressureGradient{},
+                         terms::WaterArtificialViscosity{}, terms::WaterArtificialPressure{},
+                         terms::WaterViscousStress{}, terms::PorePressureCoupling{},
+                         terms::DarcyDrag(s.numerics.drag), terms::Gravity{});
+  step.cfl = s.numerics.cfl;
+  return step;
+}
+
+/// The top plate of a consolidation step.
+inline Plate<2>& consolidation_plate(ConsolidationStep& step) { return std::get<0>(step.boundaries().handlers).plates()[0]; }
+
+}  // namespace sphmix

@@ -1,0 +1,2 @@
+# Analytic reference solutions (include/sphmix/verification/) against independent methods.
+sphmix_add_test(test_verification SOURCES test_biot1d.cpp LABELS unit verification)

@@ -95,7 +95,7 @@ class Plate {
         if ((x[i] - o_.point).dot(o_.normal) >= reach) continue;
         const Mat<Dim, T> si = s[i].template topLeftCorner<Dim, Dim>() / (rho[i] * rho[i]);
         m.soil_soil.for_each(i, [&](const auto& pr) {
-        const index_t j = pr.j; const auto& xij = pr.xij; const T r = pr.r;
+        const index_t j = pr.j;
           if (!(m.soil_halo.planes_of(j, m.soil.owned_size()) & bit)) return;
           const Mat<Dim, T> sj = s[j].template topLeftCorner<Dim, Dim>() / (rho[j] * rho[j]);
           const vec g = T(0.5) * (m.soil_correction[i] + m.soil_correction[j]) * pr.grad;
@@ -114,7 +114,7 @@ class Plate {
         if ((x[a] - o_.point).dot(o_.normal) >= reach) continue;
         const T pa = n[a] * p[a] / (rho[a] * rho[a]);
         m.water_water.for_each(a, [&](const auto& pr) {
-        const index_t b = pr.j; const auto& xab = pr.xij; const T r = pr.r;
+        const index_t b = pr.j;
           if (!(m.water_halo.planes_of(b, m.water.owned_size()) & bit)) return;
           const vec g = T(0.5) * (m.water_correction[a] + m.water_correction[b]) * pr.grad;
           total -= mass[a] * mass[b] * (pa + n[b] * p[b] / (rho[b] * rho[b])) * g;

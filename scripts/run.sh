@@ -2,24 +2,19 @@
 # The main command (README): installs what is missing (scripts/setup.sh; needs root or sudo),
 # builds the `release` preset and runs the main job. Extra arguments go to the job.
 #
-# The job is main_job below, the one place to change. For now it is a quick, representative
-# subset of the core benchmarks (kernel evaluation; cell list build, visit, search and density
-# against the nanoflann KD-tree, 2-D and 3-D, 1 and 2 threads, N = 1e4); set
-# SPHMIX_BENCH_FILTER to choose others (".*" for all). The consolidation example will replace it.
+# The job is main_job below, the one place to change: the consolidation example with its
+# built-in default scenario (the paper's case, 10 s simulated), leaving profiles.csv,
+# history.csv, VTU/PVD files and PNG figures in ./consolidation-output. Extra arguments go to
+# the program (e.g. a scenario file, --spacing 0.25, --end-time 2, --help).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 build_dir=build/release
 
 main_job() {
-  local bench="${build_dir}/bench/bench_core"
-  if [[ ! -x "${bench}" ]]; then
-    echo "run.sh: ${bench} was not built (no bench/ yet, or benchmarks disabled); nothing to run." >&2
-    return 0
-  fi
-  local filter="${SPHMIX_BENCH_FILTER:-BM_kernel|/N:1e4/sorted/}"
-  echo "run.sh: ${bench} --benchmark_filter='${filter}' $*"
-  "${bench}" --benchmark_filter="${filter}" "$@"
+  local exe="${build_dir}/examples/consolidation/consolidation"
+  echo "run.sh: ${exe} --output consolidation-output $*"
+  "${exe}" --output consolidation-output "$@"
 }
 
 step() { printf '\n=== run.sh: %s ===\n' "$*"; }

@@ -84,7 +84,7 @@ void write_plots(const fs::path& dir, const ConsolidationScenario& s) {
       << " s', '' using ($1==" << t << " ? $4/1e3 : 1/0):2 with lines lc " << k + 1 << " notitle";
   }
   g << "\nunset yrange\nset yrange [*:*] noreverse\n"
-    << "set output 'history.png'\nset multiplot layout 3,1 title 'Plate stress, settlement and outflow'\n"
+    << "set output 'history.png'\nunset title\nset multiplot layout 3,1 title 'Plate stress, settlement and outflow'\n"
     << "set key inside\nset xlabel 'time [s]'\n"
     << "set ylabel 'stress [kPa]'\nplot 'history.csv' using 1:($2/1e3) with lines title 'plate (measured)', '' using "
        "1:($6/1e3) with lines title 'target'\n"

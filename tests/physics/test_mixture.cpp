@@ -57,9 +57,10 @@ Vec<M::dim, double> momentum(const M& m, double* scale = nullptr) {
 }
 
 // Every term of the paper, no boundary handler (an isolated block).
-using IsolatedPaperStep = PaperMixtureStep<Boundaries<>>;
+template <class Integrator>
+using IsolatedPaperStep = PaperMixtureStep<Boundaries<>, Integrator>;
 
-template <int D>
+template <int D, class Integrator = Midpoint>
 void check_momentum(terms::DragIntegration drag) {
   const double dd = 0.5;
   auto m = make_mixture<D>(dd, 97.5, 1e-3, box<D>(Vec<D, double>::Constant(4.0), dd));
@@ -76,7 +77,7 @@ void check_momentum(terms::DragIntegration drag) {
       for (int b = a; b < 3; ++b) r(a, b) = r(b, a) = 1e4 * u(rng);  // tension too: artificial stress on
     s = r;
   }
-  IsolatedPaperStep step;
+  IsolatedPaperStep<Integrator> step;
   step.template term<terms::DarcyDrag>().integration = drag;
   double scale = 0;
   const Vec<D, double> before = momentum(m, &scale);
@@ -96,6 +97,7 @@ TEST_CASE("pair terms conserve total linear momentum to round-off", "[physics][m
   SECTION("2-D, implicit drag") { check_momentum<2>(terms::DragIntegration::implicit); }
   SECTION("2-D, explicit drag") { check_momentum<2>(terms::DragIntegration::explicit_); }
   SECTION("3-D, implicit drag") { check_momentum<3>(terms::DragIntegration::implicit); }
+  SECTION("2-D, velocity Verlet integrator") { check_momentum<2, VelocityVerlet>(terms::DragIntegration::implicit); }
 }
 
 namespace {
@@ -114,6 +116,7 @@ void compress(StandardMixture<D>& m, const Mat<D, double>& rate, double strain) 
   const int steps = static_cast<int>(std::round(strain / (std::abs(rate.trace()) * dt)));
   for (int k = 0; k < steps; ++k) {
     step.step(m, dt);
+    step.invalidate();  // the state is changed between steps below
     // Keep the velocity field affine in the current positions.
     for (index_t i = 0; i < m.soil.owned_size(); ++i)
       m.soil.template get<field::Velocity>(i) = rate * m.soil.template get<field::Position>(i);

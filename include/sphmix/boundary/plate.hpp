@@ -5,8 +5,9 @@
 /// optionally porous (drained): it then pushes only the soil skeleton and lets water through at
 /// zero excess pore pressure, removing water that has passed it and accounting for it.
 ///
-/// How d₀ and G are computed in the step: at the corrector, after the velocity kick, each
-/// particle's end-of-step position is predicted as x* = x_n + Δt (v_n + v*)/2 and the plate
+/// How d₀ and G are computed in the step: after the velocity kick that precedes the drift,
+/// each particle's end-of-step position is predicted from the integrator's drift
+/// (Mixture::drift_weight c: x* = x_n + Δt[(1 − c) v_n + c v*]) and the plate
 /// is moved to its end-of-step position. G is the vector from x* to its foot on the plate
 /// plane, so G·n = −(x* − x_plate)·n with n the plate normal pointing into the material, and
 /// d₀ is the contact distance (half a particle spacing: a particle's own extent). A particle
@@ -152,8 +153,8 @@ class Plate {
     o_.point += dt * vplate;
     Vec<Dim, T> force = Vec<Dim, T>::Zero();
     T fn_sum = T(0);
-    contact(m.soil, m.x0_soil, m.v0_soil, dt, vplate, force, fn_sum);
-    if (!o_.porous) contact(m.water, m.x0_water, m.v0_water, dt, vplate, force, fn_sum);
+    contact(m.soil, m.x0_soil, m.v0_soil, dt, m.drift_weight, vplate, force, fn_sum);
+    if (!o_.porous) contact(m.water, m.x0_water, m.v0_water, dt, m.drift_weight, vplate, force, fn_sum);
     velocity_ = vplate;
     reaction_ = -(force + ghost_force_);
     stress_ = (fn_sum + ghost_force_.dot(o_.normal)) / o_.area;
@@ -206,13 +207,13 @@ class Plate {
   }
 
   template <class Set>
-  void contact(Set& set, const std::vector<Vec<Dim, T>>& x0, const std::vector<Vec<Dim, T>>& v0, T dt,
+  void contact(Set& set, const std::vector<Vec<Dim, T>>& x0, const std::vector<Vec<Dim, T>>& v0, T dt, T c,
                const Vec<Dim, T>& vplate, Vec<Dim, T>& force, T& fn_sum) const {
     auto& v = set.template get<field::Velocity>();
     const auto& mass = set.template get<field::Mass>();
     const T k = T(2) / (dt * dt);
     for (index_t i = 0; i < set.owned_size(); ++i) {
-      const Vec<Dim, T> xstar = x0[i] + T(0.5) * dt * (v0[i] + v[i]);
+      const Vec<Dim, T> xstar = x0[i] + dt * ((T(1) - c) * v0[i] + c * v[i]);
       const T gn = o_.contact_distance - (xstar - o_.point).dot(o_.normal);  // d₀ + G·n
       if (gn <= T(0)) continue;
       const T fn = (T(1) - o_.penetration_factor) * k * mass[i] * gn;
@@ -224,10 +225,14 @@ class Plate {
       const T ftn = ft.norm();
       if (ftn > o_.friction * fn) ft *= (ftn > T(0) ? o_.friction * fn / ftn : T(0));
       f += ft;
-      // Δx = Δt²/(2m) F  ⇔  Δv = Δt F / m (x_{n+1} = x_n + Δt (v_n + v_{n+1})/2).
-      v[i] += dt * f / mass[i];
-      force += f;
-      fn_sum += fn;
+      // The force moves the end position by Δx = Δt²/(2m) F, i.e. Δv = Δx/(c Δt). The momentum
+      // it delivers in the step is m Δv = F Δt/(2c): that, per unit time, is what the plate
+      // measures (for c = ½ it is F itself; velocity Verlet applies the correction in the
+      // half kick only, so it delivers F/2 per step while removing the same penetration).
+      const Vec<Dim, T> dv = dt * f / (T(2) * c * mass[i]);
+      v[i] += dv;
+      force += mass[i] * dv / dt;
+      fn_sum += mass[i] * dv.dot(o_.normal) / dt;
     }
   }
 

@@ -28,6 +28,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
+#include <cstring>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -86,7 +88,10 @@ class CellList {
   void build(const std::vector<vector_type>& x) {
     const index_t n = x.size();
     index_.resize(n);
-    for (auto& s : sorted_) s.resize(n);
+    for (auto& s : sorted_) {
+      s.resize(n + kSpare);  // spare slots for the grouped loads of visit_range
+      std::fill(s.begin() + static_cast<std::ptrdiff_t>(n), s.end(), T(0));
+    }
     cell_of_.resize(n);
     if (n == 0) {
       start_.assign(1, 0);
@@ -250,8 +255,22 @@ class CellList {
  private:
   /// Particles per build chunk below which another thread is not worth waking.
   static constexpr index_t kMinChunk = 16384;
-  /// Candidates tested per block of a query.
+  /// Candidates tested per block of a query (at most 256: block offsets are bytes).
   static constexpr index_t kBlock = 64;
+  /// Spare slots after the sorted coordinates, and after a block's buffers.
+  static constexpr index_t kSpare = 4;
+  /// For each 4-bit set of passing lanes, their offsets packed as bytes, lowest first.
+  static constexpr std::array<std::uint32_t, 16> kCompactLanes = [] {
+    std::array<std::uint32_t, 16> t{};
+    for (unsigned bits = 0; bits < 16; ++bits) {
+      unsigned at = 0;
+      for (unsigned lane = 0; lane < 4; ++lane) {
+        if (bits & (1u << lane)) t[bits] |= lane << (8 * at++);
+      }
+    }
+    return t;
+  }();
+  static constexpr std::array<unsigned, 16> kCompactCount = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
 
   static std::size_t max_cells(index_t n) { return std::max<std::size_t>(64 * n, std::size_t(1) << 22); }
 
@@ -284,11 +303,41 @@ class CellList {
   void visit_range(index_t b, index_t e, const vector_type& x, T r2max, F& f) const {
     std::array<const T*, Dim> s{};
     for (int d = 0; d < Dim; ++d) s[d] = sorted_[d].data();
-    T r2[kBlock];
-    unsigned hit[kBlock];
+    T r2[kBlock + kSpare];
+    std::uint8_t hit[kBlock + kSpare];
     while (b < e) {
       const index_t m = std::min(kBlock, e - b);
-      for (index_t i = 0; i < m; ++i) {  // vectorised
+      unsigned hits = 0;
+      index_t i = 0;
+#if defined(__SSE2__)
+      if constexpr (std::is_same_v<T, double>) {
+        const __m128d q0 = _mm_set1_pd(x[0]);
+        const __m128d q1 = _mm_set1_pd(x[1]);
+        const __m128d cut = _mm_set1_pd(r2max);
+        auto pair = [&](index_t at) {
+          const __m128d d0 = _mm_sub_pd(q0, _mm_loadu_pd(s[0] + b + at));
+          const __m128d d1 = _mm_sub_pd(q1, _mm_loadu_pd(s[1] + b + at));
+          __m128d sum = _mm_add_pd(_mm_mul_pd(d0, d0), _mm_mul_pd(d1, d1));
+          if constexpr (Dim == 3) {
+            const __m128d d2 = _mm_sub_pd(_mm_set1_pd(x[2]), _mm_loadu_pd(s[2] + b + at));
+            sum = _mm_add_pd(sum, _mm_mul_pd(d2, d2));
+          }
+          _mm_storeu_pd(r2 + at, sum);
+          return static_cast<unsigned>(_mm_movemask_pd(_mm_cmplt_pd(sum, cut)));
+        };
+        // Four slots at a time; the last group may read up to three slots past e (sorted_
+        // keeps spare slots at the end) and those lanes are masked off. The lanes that pass
+        // are appended to `hit` with one 4-byte store from a table.
+        for (; i < m; i += 4) {
+          unsigned bits = pair(i) | (pair(i + 2) << 2);
+          if (m - i < 4) bits &= (1u << (m - i)) - 1u;
+          const std::uint32_t lanes = kCompactLanes[bits] + static_cast<std::uint32_t>(i) * 0x01010101u;
+          std::memcpy(hit + hits, &lanes, sizeof lanes);
+          hits += kCompactCount[bits];
+        }
+      }
+#endif
+      for (; i < m; ++i) {
         const T d0 = x[0] - s[0][b + i];
         const T d1 = x[1] - s[1][b + i];
         if constexpr (Dim == 2) {
@@ -296,14 +345,9 @@ class CellList {
         } else {
           r2[i] = squared_norm(d0, d1, x[2] - s[2][b + i]);
         }
-      }
-      unsigned hits = 0;
-      for (index_t i = 0; i < m; ++i) {  // branch-free compaction
-        hit[hits] = static_cast<unsigned>(i);
+        hit[hits] = static_cast<std::uint8_t>(i);
         hits += r2[i] < r2max ? 1u : 0u;
       }
-      // One unconditional call per hit, so that the compiler can keep the callback's
-      // accumulators in registers.
       for (unsigned h = 0; h < hits; ++h) {
         const index_t k = b + hit[h];
         vector_type xij;

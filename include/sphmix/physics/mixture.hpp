@@ -128,6 +128,14 @@ struct Mixture {
   std::vector<vec> x0_soil, v0_soil, x0_water, v0_water;
   std::vector<T> rho0_soil, n0_soil, rho0_water;
   std::vector<Mat3<T>> s0_soil;
+  // Rates at the start of the step and the half-step velocities (velocity Verlet).
+  std::vector<vec> acc0_soil, acc0_water, v_half_soil, v_half_water;
+  std::vector<T> drho0_soil, dn0_soil, drho0_water;
+  std::vector<Mat3<T>> ds0_soil;
+  /// How a velocity correction made by `constrain` moves the end-of-step position:
+  /// Δx = drift_weight · Δt · Δv (1 for velocity Verlet, ½ for the midpoint scheme). Contact
+  /// handlers predict x* = x_n + Δt[(1 − c) v_n + c v] with c = drift_weight.
+  T drift_weight = T(1);
 
   /// Intrinsic water density ρ̃ = ρ_f / n.
   [[nodiscard]] T intrinsic_water_density(index_t a) const {

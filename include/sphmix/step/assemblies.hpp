@@ -10,9 +10,9 @@
 namespace sphmix {
 
 /// The paper's section 3: every term of eq. 12–25, Darcy drag implicit by default.
-template <class B>
+template <class B, class Integrator = Midpoint>
 using PaperMixtureStep =
-    SteppingPolicy<B, terms::MassAndPorosity, terms::DensityDiffusion, terms::EffectiveStressRate,
+    SteppingPolicyWith<Integrator, B, terms::MassAndPorosity, terms::DensityDiffusion, terms::EffectiveStressRate,
                    terms::EffectiveStressDivergence, terms::SoilArtificialViscosity, terms::SoilArtificialStress,
                    terms::WaterPressureGradient, terms::WaterArtificialViscosity, terms::WaterArtificialPressure,
                    terms::WaterViscousStress, terms::PorePressureCoupling, terms::DarcyDrag, terms::Gravity>;

@@ -15,7 +15,9 @@
 #include <sphmix/boundary/concepts.hpp>
 #include <sphmix/physics/terms.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <limits>
 #include <string>
 #include <tuple>
@@ -46,14 +48,24 @@ struct Boundaries {
   }
 };
 
-template <class B, class... Terms>
-class SteppingPolicy {
+/// Integrators (policy tags), both second order.
+///  - Midpoint: predictor–corrector, two rate evaluations per step. Its slight damping of the
+///    highest frequencies keeps the consolidation case's loading transient quiet; it is the
+///    default and the one the validation in docs/validation.md uses.
+///  - VelocityVerlet: kick–drift–kick, symplectic in (x, v), one evaluation per step (half the
+///    cost), but it leaves the ringing of a suddenly loaded column undamped (docs/validation.md
+///    shows the difference).
+struct VelocityVerlet {};
+struct Midpoint {};
+
+template <class Integrator, class B, class... Terms>
+class SteppingPolicyWith {
  public:
   /// CFL number C in Δt = C h / (c_u + |v|_max).
   double cfl = 0.2;
 
-  SteppingPolicy() = default;
-  explicit SteppingPolicy(B boundaries, Terms... terms) : boundaries_(std::move(boundaries)), terms_(std::move(terms)...) {}
+  SteppingPolicyWith() = default;
+  explicit SteppingPolicyWith(B boundaries, Terms... terms) : boundaries_(std::move(boundaries)), terms_(std::move(terms)...) {}
 
   [[nodiscard]] B& boundaries() { return boundaries_; }
   [[nodiscard]] const B& boundaries() const { return boundaries_; }
@@ -136,21 +148,30 @@ class SteppingPolicy {
   /// Advances m by dt. A held skeleton (m.soil_held) keeps its positions and velocities.
   template <class M>
   void step(M& m, typename M::scalar_type dt) {
-    using T = typename M::scalar_type;
-    auto& soil = m.soil;
-    auto& water = m.water;
-    // State at t_n (owned particles).
-    evaluate(m);
-    const index_t ns = soil.owned_size();
-    const index_t nw = water.owned_size();
-    auto& xs = soil.template get<field::Position>();
-    auto& vs = soil.template get<field::Velocity>();
-    auto& rs = soil.template get<field::Density>();
-    auto& nsp = soil.template get<field::Porosity>();
-    auto& ss = soil.template get<field::EffectiveStress>();
-    auto& xw = water.template get<field::Position>();
-    auto& vw = water.template get<field::Velocity>();
-    auto& rw = water.template get<field::Density>();
+    if constexpr (std::is_same_v<Integrator, VelocityVerlet>) {
+      verlet_step(m, dt);
+    } else {
+      midpoint_step(m, dt);
+    }
+  }
+
+  /// Forgets the rates cached from the last evaluation (velocity Verlet reuses them as the
+  /// rates at the start of the next step). Call after changing the state between steps.
+  void invalidate() { cached_ = false; }
+
+ private:
+  template <class M>
+  void save_start(M& m) {
+    const index_t ns = m.soil.owned_size();
+    const index_t nw = m.water.owned_size();
+    const auto& xs = m.soil.template get<field::Position>();
+    const auto& vs = m.soil.template get<field::Velocity>();
+    const auto& rs = m.soil.template get<field::Density>();
+    const auto& nsp = m.soil.template get<field::Porosity>();
+    const auto& ss = m.soil.template get<field::EffectiveStress>();
+    const auto& xw = m.water.template get<field::Position>();
+    const auto& vw = m.water.template get<field::Velocity>();
+    const auto& rw = m.water.template get<field::Density>();
     m.x0_soil.assign(xs.begin(), xs.begin() + std::ptrdiff_t(ns));
     m.v0_soil.assign(vs.begin(), vs.begin() + std::ptrdiff_t(ns));
     m.rho0_soil.assign(rs.begin(), rs.begin() + std::ptrdiff_t(ns));
@@ -159,34 +180,149 @@ class SteppingPolicy {
     m.x0_water.assign(xw.begin(), xw.begin() + std::ptrdiff_t(nw));
     m.v0_water.assign(vw.begin(), vw.begin() + std::ptrdiff_t(nw));
     m.rho0_water.assign(rw.begin(), rw.begin() + std::ptrdiff_t(nw));
+  }
 
-    // Predictor to t_{n+½}.
+  template <class M>
+  void constrain(M& m, typename M::scalar_type dt) {
+    boundaries_.each([&](auto& h) {
+      if constexpr (requires { h.constrain(m, dt); }) h.constrain(m, dt);
+    });
+  }
+
+  template <class M>
+  void finish_step(M& m, typename M::scalar_type dt) {
+    m.soil.clear_halo();
+    m.water.clear_halo();
+    const index_t ns = m.soil.owned_size();
+    const index_t nw = m.water.owned_size();
+    boundaries_.each([&](auto& h) {
+      if constexpr (requires { h.after_step(m, dt); }) h.after_step(m, dt);
+    });
+    // A handler that removed or reordered particles invalidates the cached rates.
+    if (m.soil.owned_size() != ns || m.water.owned_size() != nw) cached_ = false;
+  }
+
+  // Velocity Verlet (kick–drift–kick), one rate evaluation per step:
+  //   v½ = v_n + Δt/2 a_n (+ implicit drag over Δt/2), contact on v½,
+  //   x_{n+1} = x_n + Δt v½;  ρ, n, σ′ predicted with the rates at t_n,
+  //   rates at t_{n+1} evaluated with the predicted velocity v½ + Δt/2 a_n,
+  //   ρ, n, σ′ corrected with the mean of the rates at t_n and t_{n+1} (trapezoidal),
+  //   v_{n+1} = v½ + Δt/2 a_{n+1} (+ implicit drag over Δt/2).
+  // The rates at t_{n+1} are the next step's rates at its start.
+  template <class M>
+  void verlet_step(M& m, typename M::scalar_type dt) {
+    using T = typename M::scalar_type;
+    if (!cached_) evaluate(m);
+    save_start(m);
+    const T half = T(0.5) * dt;
+    const index_t ns = m.soil.owned_size();
+    const index_t nw = m.water.owned_size();
+    auto& xs = m.soil.template get<field::Position>();
+    auto& vs = m.soil.template get<field::Velocity>();
+    auto& xw = m.water.template get<field::Position>();
+    auto& vw = m.water.template get<field::Velocity>();
+    // Rates at t_n, kept for the trapezoidal correction.
+    m.acc0_soil.assign(m.soil_acc.begin(), m.soil_acc.end());
+    m.acc0_water.assign(m.water_acc.begin(), m.water_acc.end());
+    m.drho0_soil.assign(m.soil_drho.begin(), m.soil_drho.end());
+    m.dn0_soil.assign(m.soil_dn.begin(), m.soil_dn.end());
+    m.ds0_soil.assign(m.soil_dstress.begin(), m.soil_dstress.end());
+    m.drho0_water.assign(m.water_drho.begin(), m.water_drho.end());
+
+    kick(m, half);
+    m.drift_weight = T(1);  // x_{n+1} = x_n + Δt v½: a velocity change Δv moves x by Δt Δv
+    constrain(m, dt);
+    parallel_for(ns, [&](index_t i) { xs[i] = m.x0_soil[i] + dt * vs[i]; });
+    parallel_for(nw, [&](index_t a) { xw[a] = m.x0_water[a] + dt * vw[a]; });
+    advance_rates(m, dt);
+    m.time += dt;
+    finish_step(m, dt);
+    if (!cached_) {
+      // Particles were removed: no trapezoidal correction this step (first order once).
+      evaluate(m);
+      cached_ = true;
+      m.v_half_soil.assign(vs.begin(), vs.begin() + std::ptrdiff_t(m.soil.owned_size()));
+      m.v_half_water.assign(vw.begin(), vw.begin() + std::ptrdiff_t(m.water.owned_size()));
+      second_kick(m, half);
+      return;
+    }
+    // Predicted velocities for the evaluation at t_{n+1}.
+    m.v_half_soil.assign(vs.begin(), vs.begin() + std::ptrdiff_t(ns));
+    m.v_half_water.assign(vw.begin(), vw.begin() + std::ptrdiff_t(nw));
+    if (!m.soil_held) parallel_for(ns, [&](index_t i) { vs[i] = m.v_half_soil[i] + half * m.acc0_soil[i]; });
+    parallel_for(nw, [&](index_t a) { vw[a] = m.v_half_water[a] + half * m.acc0_water[a]; });
+    evaluate(m);
+    cached_ = true;
+    // Trapezoidal correction of the rate-integrated fields, then the second kick.
+    auto& rs = m.soil.template get<field::Density>();
+    auto& nsp = m.soil.template get<field::Porosity>();
+    auto& ss = m.soil.template get<field::EffectiveStress>();
+    auto& rw = m.water.template get<field::Density>();
+    parallel_for(ns, [&](index_t i) {
+      rs[i] = m.rho0_soil[i] + half * (m.drho0_soil[i] + m.soil_drho[i]);
+      nsp[i] = m.n0_soil[i] + half * (m.dn0_soil[i] + m.soil_dn[i]);
+      ss[i] = m.s0_soil[i] + half * (m.ds0_soil[i] + m.soil_dstress[i]);
+    });
+    parallel_for(nw, [&](index_t a) { rw[a] = m.rho0_water[a] + half * (m.drho0_water[a] + m.water_drho[a]); });
+    second_kick(m, half);
+  }
+
+  // v_{n+1} = v½ + Δt/2 a_{n+1}, then the implicit corrections over Δt/2 (owned particles).
+  template <class M>
+  void second_kick(M& m, typename M::scalar_type half) {
+    auto& vs = m.soil.template get<field::Velocity>();
+    auto& vw = m.water.template get<field::Velocity>();
+    const index_t ns = m.soil.owned_size();
+    const index_t nw = m.water.owned_size();
+    std::vector<typename M::vec> s(m.v_half_soil), w(m.v_half_water);
+    if (!m.soil_held) parallel_for(ns, [&](index_t i) { s[i] += half * m.soil_acc[i]; });
+    parallel_for(nw, [&](index_t a) { w[a] += half * m.water_acc[a]; });
+    implicit(m, half, s, w);
+    std::copy(s.begin(), s.end(), vs.begin());
+    std::copy(w.begin(), w.end(), vw.begin());
+  }
+
+  // The predictor–corrector midpoint scheme, two evaluations per step:
+  //   rates at t_n → half step → rates at t_{n+½} → full step from t_n with them.
+  template <class M>
+  void midpoint_step(M& m, typename M::scalar_type dt) {
+    using T = typename M::scalar_type;
+    evaluate(m);
+    save_start(m);
+    const index_t ns = m.soil.owned_size();
+    const index_t nw = m.water.owned_size();
+    auto& xs = m.soil.template get<field::Position>();
+    auto& vs = m.soil.template get<field::Velocity>();
+    auto& xw = m.water.template get<field::Position>();
+    auto& vw = m.water.template get<field::Velocity>();
     const T half = T(0.5) * dt;
     advance_rates(m, half);
     kick(m, half);
     parallel_for(ns, [&](index_t i) { xs[i] = m.x0_soil[i] + half * m.v0_soil[i]; });
     parallel_for(nw, [&](index_t a) { xw[a] = m.x0_water[a] + half * m.v0_water[a]; });
     m.time += half;
-    soil.clear_halo();
-    water.clear_halo();
-
-    // Corrector from t_n with the rates at t_{n+½}.
     evaluate(m);
     advance_rates(m, dt);
     for (index_t i = 0; i < ns; ++i) vs[i] = m.v0_soil[i];
     for (index_t a = 0; a < nw; ++a) vw[a] = m.v0_water[a];
     kick(m, dt);
-    boundaries_.each([&](auto& h) {
-      if constexpr (requires { h.constrain(m, dt); }) h.constrain(m, dt);
-    });
+    m.drift_weight = T(0.5);  // x_{n+1} = x_n + Δt (v_n + v_{n+1})/2
+    constrain(m, dt);
     parallel_for(ns, [&](index_t i) { xs[i] = m.x0_soil[i] + half * (m.v0_soil[i] + vs[i]); });
     parallel_for(nw, [&](index_t a) { xw[a] = m.x0_water[a] + half * (m.v0_water[a] + vw[a]); });
     m.time += half;
-    soil.clear_halo();
-    water.clear_halo();
-    boundaries_.each([&](auto& h) {
-      if constexpr (requires { h.after_step(m, dt); }) h.after_step(m, dt);
-    });
+    finish_step(m, dt);
+  }
+
+  template <class M, class V>
+  void implicit(M& m, typename M::scalar_type dt, V& vs, V& vw) {
+    std::apply([&](const auto&... t) {
+      (
+          [&] {
+            if constexpr (requires { t.implicit_update(m, dt, vs, vw); }) t.implicit_update(m, dt, vs, vw);
+          }(),
+          ...);
+    }, terms_);
   }
 
  private:
@@ -201,13 +337,7 @@ class SteppingPolicy {
     parallel_for(nw, [&](index_t a) { vw[a] += dt * m.water_acc[a]; });
     vs.resize(ns);  // halo velocities are not integrated
     vw.resize(nw);
-    std::apply([&](const auto&... t) {
-      (
-          [&] {
-            if constexpr (requires { t.implicit_update(m, dt, vs, vw); }) t.implicit_update(m, dt, vs, vw);
-          }(),
-          ...);
-    }, terms_);
+    implicit(m, dt, vs, vw);
     // Keep the column sizes of the set consistent (the halo was dropped above).
     m.soil.clear_halo();
     m.water.clear_halo();
@@ -230,6 +360,11 @@ class SteppingPolicy {
 
   B boundaries_;
   std::tuple<Terms...> terms_;
+  bool cached_ = false;
 };
+
+/// The stepping policy with the default integrator (the midpoint predictor–corrector).
+template <class B, class... Terms>
+using SteppingPolicy = SteppingPolicyWith<Midpoint, B, Terms...>;
 
 }  // namespace sphmix

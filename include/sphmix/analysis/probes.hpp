@@ -1,10 +1,11 @@
 #pragma once
 /// \file
 /// Probes: SPH interpolation of mixture fields at arbitrary points, for profiles and gauges.
-/// They read the neighbour cells and halo of the last rate evaluation, so call the stepping
-/// policy's evaluate(m) first when the state has moved since (the integrator drops the halo
-/// at the end of every step).
+/// They read the halo and volumes of the last rate evaluation, so call the stepping policy's
+/// evaluate(m) first when the state has moved since (the integrator drops the halo at the end
+/// of every step); the search itself is done afresh on the current positions.
 
+#include <sphmix/neighbour/cell_list.hpp>
 #include <sphmix/operators/sph.hpp>
 #include <sphmix/physics/mixture.hpp>
 
@@ -17,7 +18,9 @@ namespace sphmix {
 template <class M>
 std::vector<typename M::scalar_type> probe_water_pressure(const M& m, const std::vector<typename M::vec>& points) {
   std::vector<typename M::scalar_type> out;
-  interpolate(m.kernel, m.water_cells, points, m.water_volume, m.water.template get<field::Pressure>(), out,
+  CellList<M::dim, typename M::scalar_type> cells(m.kernel.support_radius());
+  cells.build(m.water.template get<field::Position>());
+  interpolate(m.kernel, cells, points, m.water_volume, m.water.template get<field::Pressure>(), out,
               Normalisation::shepard);
   return out;
 }

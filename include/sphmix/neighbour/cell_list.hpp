@@ -105,7 +105,7 @@ class CellList {
     std::vector<vector_type> chunk_lo(chunks, x[0]);
     std::vector<vector_type> chunk_hi(chunks, x[0]);
     std::vector<index_t> chunk_bad(chunks, n);
-    parallel_for(chunks, [&](index_t t) {
+    for_chunks(chunks, [&](index_t t) {
       const index_t b = chunk_begin(t, chunks, n);
       const index_t e = chunk_begin(t + 1, chunks, n);
       vector_type lo = x[b];
@@ -154,7 +154,7 @@ class CellList {
     // histograms would outweigh the particles.
     while (chunks > 1 && chunks * total > 4 * n + 4096) --chunks;
     counts_.resize(chunks * total);
-    parallel_for(chunks, [&](index_t t) {
+    for_chunks(chunks, [&](index_t t) {
       index_t* count = counts_.data() + t * total;
       std::fill(count, count + total, index_t(0));
       const index_t e = chunk_begin(t + 1, chunks, n);
@@ -179,16 +179,21 @@ class CellList {
     }
     start_[total] = running;
     // Stable scatter of each chunk into its slots.
-    parallel_for(chunks, [&](index_t t) {
+    for_chunks(chunks, [&](index_t t) {
       index_t* next = counts_.data() + t * total;
       const index_t e = chunk_begin(t + 1, chunks, n);
       for (index_t i = chunk_begin(t, chunks, n); i < e; ++i) index_[next[cell_of_[i]]++] = i;
     });
     // Sorted coordinates: a gather, so that every thread writes its own contiguous range.
-    parallel_for(n, [&](index_t k) {
+    auto gather = [&](index_t k) {
       const vector_type& p = x[index_[k]];
       for (int d = 0; d < Dim; ++d) sorted_[d][k] = p[d];
-    });
+    };
+    if (chunks > 1) {
+      parallel_for(n, gather);
+    } else {
+      for (index_t k = 0; k < n; ++k) gather(k);
+    }
   }
 
   /// Calls f(j, x_ij, r) for every built particle j with r = |x − x_j| < radius(), where
@@ -273,6 +278,16 @@ class CellList {
   static constexpr std::array<unsigned, 16> kCompactCount = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
 
   static std::size_t max_cells(index_t n) { return std::max<std::size_t>(64 * n, std::size_t(1) << 22); }
+
+  /// f(t) for every chunk t, in parallel when there is more than one.
+  template <class F>
+  static void for_chunks(index_t chunks, F&& f) {
+    if (chunks == 1) {
+      f(index_t(0));
+    } else {
+      parallel_for(chunks, f);
+    }
+  }
 
   static index_t chunk_begin(index_t t, index_t chunks, index_t n) { return n / chunks * t + std::min(t, n % chunks); }
 

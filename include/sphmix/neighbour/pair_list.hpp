@@ -46,7 +46,7 @@ class PairList {
       buf.clear();
       for (index_t i = b; i < e; ++i) {
         search.for_each_neighbour(targets[i], [&](index_t j, const Vec<Dim, T>& xij, T r) {
-          buf.push_back(Pair{j, r, kernel.value(r), xij, kernel.gradient(xij, r)});
+          buf.push_back(Pair{j, r, kernel.value(r), xij, kernel.gradient(xij, r)});  // 0 beyond 2h
         });
         offset_[i + 1] = buf.size();  // cumulative within the chunk, fixed up below
       }
@@ -64,6 +64,24 @@ class PairList {
       const index_t e = count * (c + 1) / chunks;
       for (index_t i = b; i < e; ++i) offset_[i + 1] += chunk_base[c];
       std::copy(chunk_[c].begin(), chunk_[c].end(), pairs_.begin() + static_cast<std::ptrdiff_t>(chunk_base[c]));
+    });
+  }
+
+  /// Recomputes the geometry and kernel values of the stored pairs from new positions of the
+  /// same targets and sources (same indices). Pairs that have moved beyond the support get
+  /// W = 0 and ∇W = 0, so a list built with a search radius of support + skin stays exact
+  /// until some pair has closed in by more than the skin (Verlet lists).
+  template <SmoothingKernel K>
+  void refresh(const K& kernel, const std::vector<Vec<Dim, T>>& targets, const std::vector<Vec<Dim, T>>& sources) {
+    const index_t n = this->targets();
+    parallel_for(n, [&](index_t i) {
+      for (index_t k = offset_[i]; k < offset_[i + 1]; ++k) {
+        Pair& p = pairs_[k];
+        p.xij = targets[i] - sources[p.j];
+        p.r = p.xij.norm();
+        p.w = kernel.value(p.r);
+        p.grad = kernel.gradient(p.xij, p.r);
+      }
     });
   }
 

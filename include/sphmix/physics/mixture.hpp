@@ -49,14 +49,18 @@ struct Mixture {
   using vec = Vec<Dim, T>;
   using mat = Mat<Dim, T>;
 
+  /// `skin`: extra search radius [m] of the cached pair lists (Verlet lists); the lists are
+  /// searched again only when particles have moved by a total of more than the skin, or the
+  /// halo has changed. Default: 10 % of the support radius.
   Mixture(Kernel w, Soil soil_law, Water water_eos, MixtureParameters<Dim, T> p)
-      : kernel(w), soil_law(soil_law), water_eos(water_eos), params(p),
-        soil_cells(w.support_radius()), water_cells(w.support_radius()) {}
+      : kernel(w), soil_law(soil_law), water_eos(water_eos), params(p), skin(T(0.1) * w.support_radius()),
+        soil_cells(w.support_radius() + skin), water_cells(w.support_radius() + skin) {}
 
   Kernel kernel;
   Soil soil_law;
   Water water_eos;
   MixtureParameters<Dim, T> params;
+  T skin;
 
   SoilSet<Dim, T> soil;
   WaterSet<Dim, T> water;
@@ -105,6 +109,45 @@ struct Mixture {
     [[nodiscard]] unsigned planes_of(index_t h, index_t owned) const { return h < owned ? 0u : planes[h - owned]; }
   };
   HaloMap soil_halo, water_halo;
+
+  /// Reuse bookkeeping of the pair lists: positions and halo at the last search.
+  struct SearchRecord {
+    std::vector<vec> source_x, target_x;
+    std::vector<index_t> halo_source;
+    std::vector<unsigned> halo_planes;
+    bool valid = false;
+    index_t searches = 0;   ///< how many times the lists were searched
+    index_t refreshes = 0;  ///< how many times they were only refreshed
+  };
+  SearchRecord soil_search, water_search;
+
+  /// True when the lists built at `rec` are still complete for these positions and halo.
+  bool lists_still_valid(const SearchRecord& rec, const std::vector<vec>& sources, const std::vector<vec>& targets,
+                         index_t n_targets, const HaloMap& halo) const {
+    if (!rec.valid || rec.source_x.size() != sources.size() || rec.target_x.size() != n_targets) return false;
+    if (rec.halo_source != halo.source || rec.halo_planes != halo.planes) return false;
+    T ds = T(0), dt = T(0);
+    for (index_t k = 0; k < sources.size(); ++k) ds = std::max(ds, T((sources[k] - rec.source_x[k]).squaredNorm()));
+    for (index_t k = 0; k < n_targets; ++k) dt = std::max(dt, T((targets[k] - rec.target_x[k]).squaredNorm()));
+    // A pair's distance changes by at most the sum of its two displacements.
+    return std::sqrt(ds) + std::sqrt(dt) < skin;
+  }
+
+  static void record(SearchRecord& rec, const std::vector<vec>& sources, const std::vector<vec>& targets,
+                     index_t n_targets, const HaloMap& halo) {
+    rec.source_x = sources;
+    rec.target_x.assign(targets.begin(), targets.begin() + static_cast<std::ptrdiff_t>(n_targets));
+    rec.halo_source = halo.source;
+    rec.halo_planes = halo.planes;
+    rec.valid = true;
+    ++rec.searches;
+  }
+
+  /// Forces a fresh neighbour search at the next evaluation.
+  void invalidate_lists() {
+    soil_search.valid = false;
+    water_search.valid = false;
+  }
 
   /// Extends an owned-only field to the halo: scalars are copied, vectors rotated (R v),
   /// matrices transformed (R A Rᵀ).

@@ -88,18 +88,35 @@ class SteppingPolicyWith {
     M::volumes(m.soil, m.soil_volume);
     const auto& xs = m.soil.template get<field::Position>();
     const auto& xw = m.water.template get<field::Position>();
-    m.soil_cells.build(xs);
-    m.soil_soil.build(m.kernel, m.soil_cells, xs, m.soil.owned_size());
-    m.water_soil.build(m.kernel, m.soil_cells, xw, m.water.owned_size());
+    // Soil sources: soil→soil and water→soil pairs, searched again only when needed.
+    // (Soil targets of the soil→water list move with the soil; they are checked with the
+    // water sources below.)
+    if (m.lists_still_valid(m.soil_search, xs, xw, m.water.owned_size(), m.soil_halo)) {
+      m.soil_soil.refresh(m.kernel, xs, xs);
+      m.water_soil.refresh(m.kernel, xw, xs);
+      ++m.soil_search.refreshes;
+    } else {
+      m.soil_cells.build(xs);
+      m.soil_soil.build(m.kernel, m.soil_cells, xs, m.soil.owned_size());
+      m.water_soil.build(m.kernel, m.soil_cells, xw, m.water.owned_size());
+      M::record(m.soil_search, xs, xw, m.water.owned_size(), m.soil_halo);
+    }
     m.update_water_porosity();
     m.update_pressure();
     boundaries_.each([&](auto& h) {
       if constexpr (requires { h.water_halo(m); }) h.water_halo(m);
     });
     M::volumes(m.water, m.water_volume);
-    m.water_cells.build(xw);
-    m.water_water.build(m.kernel, m.water_cells, xw, m.water.owned_size());
-    m.soil_water.build(m.kernel, m.water_cells, xs, m.soil.owned_size());
+    if (m.lists_still_valid(m.water_search, xw, xs, m.soil.owned_size(), m.water_halo)) {
+      m.water_water.refresh(m.kernel, xw, xw);
+      m.soil_water.refresh(m.kernel, xs, xw);
+      ++m.water_search.refreshes;
+    } else {
+      m.water_cells.build(xw);
+      m.water_water.build(m.kernel, m.water_cells, xw, m.water.owned_size());
+      m.soil_water.build(m.kernel, m.water_cells, xs, m.soil.owned_size());
+      M::record(m.water_search, xw, xs, m.soil.owned_size(), m.water_halo);
+    }
     m.update_kinematics();
     m.clear_rates();
     std::apply([&m](const auto&... t) { (t.accumulate(m), ...); }, terms_);

@@ -27,6 +27,7 @@ class GhostBox {
   void soil_halo(M& m) {
     sync_planes();
     walls_.soil_halo(m);
+    m.permeable_planes = walls_.permeable_mask();
   }
   template <class M>
   void water_halo(M& m) const {

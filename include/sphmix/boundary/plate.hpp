@@ -109,16 +109,15 @@ class Plate {
       const auto& mass = m.water.template get<field::Mass>();
       const auto& rho = m.water.template get<field::Density>();
       const auto& p = m.water.template get<field::Pressure>();
-      const auto& n = m.water.template get<field::Porosity>();
       const T reach = m.kernel.support_radius();
       for (index_t a = 0; a < m.water.owned_size(); ++a) {
         if ((x[a] - o_.point).dot(o_.normal) >= reach) continue;
-        const T pa = n[a] * p[a] / (rho[a] * rho[a]);
+        const T pa = p[a] / (rho[a] * rho[a]);
         m.water_water.for_each(a, [&](const auto& pr) {
         const index_t b = pr.j;
           if (!(m.water_halo.planes_of(b, m.water.owned_size()) & bit)) return;
           const vec g = T(0.5) * (m.water_correction[a] + m.water_correction[b]) * pr.grad;
-          total -= mass[a] * mass[b] * (pa + n[b] * p[b] / (rho[b] * rho[b])) * g;
+          total -= mass[a] * mass[b] * (pa + p[b] / (rho[b] * rho[b])) * g;
         });
       }
     }

@@ -109,6 +109,8 @@ struct Mixture {
     [[nodiscard]] unsigned planes_of(index_t h, index_t owned) const { return h < owned ? 0u : planes[h - owned]; }
   };
   HaloMap soil_halo, water_halo;
+  /// Bit k set when wall plane k (of the ghost walls making the halo) is permeable (drained).
+  unsigned permeable_planes = 0;
 
   /// Reuse bookkeeping of the pair lists: positions and halo at the last search.
   struct SearchRecord {

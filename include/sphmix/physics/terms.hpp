@@ -18,6 +18,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -217,29 +218,28 @@ struct WaterArtificialViscosity : ArtificialViscosity {
   WaterArtificialViscosity() : ArtificialViscosity{false, 0.01, 1.0} {}
 };
 
-/// Water partial-pressure gradient −∇(n p) (eq. 8 and 15, first term), symmetric form:
-///   dv_a/dt += −Σ_b m_b (n_a p_a/ρ_a² + n_b p_b/ρ_b²) ∇̃_a W_ab,
-/// with apparent densities and the pair-corrected gradient ∇̃ (see EffectiveStressDivergence).
-/// PorePressureCoupling adds the interphase p∇n, so that the water feels −∇(np) + p∇n = −n∇p.
-/// Missing neighbours act as p = 0 at a free surface; drained walls make that explicit with
-/// ghosts.
+/// Water pressure gradient, symmetric form with apparent densities:
+///   dv_a/dt += −Σ_b m_b (p_a/ρ_a² + p_b/ρ_b²) ∇̃_a W_ab  (= −∇p/ρ_f),
+/// with the pair-corrected gradient ∇̃ (see EffectiveStressDivergence). PorePressureCoupling
+/// gives the water back the reaction +(1 − n)∇p of the skeleton's −(1 − n)∇p, so the water
+/// feels −n∇p (eq. 8: −∇(np) + p∇n = −n∇p) and the mixture −∇p. Missing neighbours act as
+/// p = 0 at a free surface; drained walls make that explicit with ghosts.
 struct WaterPressureGradient {
   static constexpr const char* name = "water pressure gradient";
   template <class M>
   void accumulate(M& m) const {
     using T = typename M::scalar_type;
-    const auto& n = m.water.template get<field::Porosity>();
     const auto& mass = m.water.template get<field::Mass>();
     const auto& rho = m.water.template get<field::Density>();
     const auto& p = m.water.template get<field::Pressure>();
     parallel_for(m.water.owned_size(), [&](index_t a) {
-      const T pa = n[a] * p[a] / (rho[a] * rho[a]);
+      const T pa = p[a] / (rho[a] * rho[a]);
       const auto& la = m.water_correction[a];
       typename M::vec acc = M::vec::Zero();
       m.water_water.for_each(a, [&](const auto& pr) {
         const index_t b = pr.j;
         const typename M::vec g = T(0.5) * (la + m.water_correction[b]) * pr.grad;
-        acc -= mass[b] * (pa + n[b] * p[b] / (rho[b] * rho[b])) * g;
+        acc -= mass[b] * (pa + p[b] / (rho[b] * rho[b])) * g;
       });
       m.water_acc[a] += acc;
     });
@@ -325,12 +325,11 @@ struct SoilArtificialStress {
 };
 
 /// Pore-pressure interaction between the phases as one soil–water pair force,
-///   F_{i←a} = −(1 − n_i) V_i V_a p_a ∇̃_i W_ia  (∇̃ with ½(L_i + L_a)),  F_{a←i} = −F_{i←a}.
-/// Summed at a soil particle it is −(1 − n)∇p (eq. 14, second term: the water pressure field
-/// seen by the skeleton); summed at a water particle it is +p∇(Σ_i (1 − n_i) V_i W) · (−1) =
-/// p∇n (eq. 15, third term: the interphase force). The two are each other's reaction, so
-/// momentum is conserved exactly, and with WaterPressureGradient's −∇(np) the water feels
-/// −n∇p while the mixture as a whole feels −∇p.
+///   F_{i←a} = −(1 − n_i) V_i V_a (p_a − p̄_i) ∇̃_i W_ia  (∇̃ with ½(L_i + L_a)),  F_{a←i} = −F_{i←a},
+/// p̄_i the water pressure interpolated at soil particle i. Summed at a soil particle it is
+/// −(1 − n)∇p (eq. 14, second term); summed at a water particle it is the local reaction
+/// +(1 − n)∇p, so that with WaterPressureGradient's −∇p the water feels −n∇p, as eq. 8's
+/// −∇(np) + p∇n does. The pair is each other's reaction: momentum is conserved exactly.
 struct PorePressureCoupling {
   static constexpr const char* name = "pore pressure coupling";
   template <class M>
@@ -340,13 +339,44 @@ struct PorePressureCoupling {
     const auto& ms = m.soil.template get<field::Mass>();
     const auto& mw = m.water.template get<field::Mass>();
     const auto& p = m.water.template get<field::Pressure>();
+    // Water pressure at the soil particles (Shepard), so that the pair force is written in
+    // difference form, p_a − p̄_i: it then vanishes exactly for a uniform pressure whatever the
+    // offset between the two lattices. (Without it, Σ_a V_a ∇W_ia — the gradient of the
+    // water's kernel sum at i, which oscillates with the relative offset of the phases — times
+    // p acts as a spurious interphase force of order p·0.1/Δd, growing with resolution.)
+    const index_t ns_owned = m.soil.owned_size();
+    std::vector<T>& pbar = pbar_;
+    pbar.assign(ns_owned, T(0));
+    parallel_for(ns_owned, [&](index_t i) {
+      T sum = T(0), wsum = T(0);
+      m.soil_water.for_each(i, [&](const auto& pr) {
+        const T w = m.water_volume[pr.j] * pr.w;
+        sum += w * p[pr.j];
+        wsum += w;
+      });
+      pbar[i] = wsum > T(0) ? sum / wsum : T(0);
+    });
+    // Soil ghosts see the water ghosts' pressure field: the same hydrostatic extrapolation,
+    // and a sign change through each drained (permeable) wall.
+    const auto& xs = m.soil.template get<field::Position>();
+    const T rho0 = m.water_eos.reference_density();
+    pbar.resize(m.soil.size());
+    for (std::size_t k = 0; k < m.soil_halo.source.size(); ++k) {
+      const index_t g = ns_owned + k;
+      const index_t src = m.soil_halo.source[k];
+      const int flips = std::popcount(m.soil_halo.planes[k] & m.permeable_planes);
+      // Periodic images (no wall plane) are the same water: no extrapolation.
+      const T shift = m.soil_halo.planes[k] != 0 ? rho0 * m.params.gravity.dot(xs[g] - xs[src]) : T(0);
+      const T base = pbar[src] + shift;
+      pbar[g] = (flips % 2 == 0) ? base : -base;
+    }
     // Pair force on soil i from water a, written once and used from both sides.
     // ∇_i W_ia from the soil side is −∇_a W_ai from the water side, exactly (negation).
     auto pair = [&](index_t i, index_t a, const typename M::vec& grad_ia) {
       const typename M::vec g = T(0.5) * (m.soil_correction[i] + m.water_correction[a]) * grad_ia;
-      return typename M::vec(-(T(1) - ns[i]) * m.soil_volume[i] * m.water_volume[a] * p[a] * g);
+      return typename M::vec(-(T(1) - ns[i]) * m.soil_volume[i] * m.water_volume[a] * (p[a] - pbar[i]) * g);
     };
-    parallel_for(m.soil.owned_size(), [&](index_t i) {
+    parallel_for(ns_owned, [&](index_t i) {
       typename M::vec f = M::vec::Zero();
       m.soil_water.for_each(i, [&](const auto& pr) { f += pair(i, pr.j, pr.grad); });
       m.soil_acc[i] += f / ms[i];
@@ -359,6 +389,9 @@ struct PorePressureCoupling {
       m.water_acc[a] += f / mw[a];
     });
   }
+
+ private:
+  mutable std::vector<double> pbar_;  // scratch of the current evaluation
 };
 
 /// Explicit or implicit treatment of the Darcy drag.

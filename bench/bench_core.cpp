@@ -16,8 +16,9 @@
 #include <sphmix/neighbour/cell_list.hpp>
 #include <sphmix/parallel/for_each.hpp>
 
-#include <benchmark/benchmark.h>
 #include <nanoflann.hpp>
+
+#include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cmath>
@@ -140,8 +141,8 @@ void BM_kernel(benchmark::State& state) {
     benchmark::DoNotOptimize(w);
     benchmark::DoNotOptimize(g);
   }
-  state.counters["evals_per_s"] =
-      benchmark::Counter(static_cast<double>(kSamples) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["evals_per_s"] = benchmark::Counter(
+      static_cast<double>(kSamples) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 // ---- cell list -------------------------------------------------------------------------------
@@ -158,8 +159,8 @@ void BM_cell_list_build(benchmark::State& state, long nominal, Order order, int 
     benchmark::ClobberMemory();
   }
   state.counters["N"] = static_cast<double>(x.size());
-  state.counters["particles_per_s"] =
-      benchmark::Counter(static_cast<double>(x.size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["particles_per_s"] = benchmark::Counter(
+      static_cast<double>(x.size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 // Visits only: the list is built once, outside the timing.
@@ -169,7 +170,7 @@ void BM_cell_list_visit(benchmark::State& state, long nominal, Order order, int 
   const auto& x = particles<D>(nominal, order);
   sphmix::CellList<D> cells(kRadius);
   cells.build(x);
-  std::size_t pairs = cell_list_pairs<D>(cells, x);
+  std::size_t pairs = 0;
   std::size_t total = 0;
   for (auto _ : state) {
     pairs = cell_list_pairs<D>(cells, x);
@@ -185,8 +186,8 @@ void BM_cell_list_search(benchmark::State& state, long nominal, Order order, int
   sphmix::set_threads(threads);
   const auto& x = particles<D>(nominal, order);
   sphmix::CellList<D> cells(kRadius);
-  cells.build(x);
-  std::size_t pairs = cell_list_pairs<D>(cells, x);
+  cells.build(x);  // allocate outside the timing
+  std::size_t pairs = 0;
   std::size_t total = 0;
   for (auto _ : state) {
     cells.build(x);
@@ -214,7 +215,6 @@ void BM_density(benchmark::State& state, long nominal, Order order, int threads)
       rho[i] = sum;
     });
   };
-  density();
   const std::size_t pairs = cell_list_pairs<D>(cells, x);
   for (auto _ : state) {
     density();
@@ -237,7 +237,9 @@ template <int D>
 struct PointCloud {
   const std::vector<Vec<D>>* x;
   [[nodiscard]] std::size_t kdtree_get_point_count() const { return x->size(); }
-  [[nodiscard]] double kdtree_get_pt(std::size_t i, std::size_t d) const { return (*x)[i][static_cast<Eigen::Index>(d)]; }
+  [[nodiscard]] double kdtree_get_pt(std::size_t i, std::size_t d) const {
+    return (*x)[i][static_cast<Eigen::Index>(d)];
+  }
   template <class BBox>
   bool kdtree_get_bbox(BBox&) const {
     return false;
@@ -245,7 +247,8 @@ struct PointCloud {
 };
 
 template <int D>
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointCloud<D>>, PointCloud<D>, D>;
+using KdTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointCloud<D>>, PointCloud<D>, D>;
 
 // Leaf size 20: of 4, 10 (nanoflann's default), 20, 40, 64, 128 and 256, the fastest for
 // build + search on these sets, 2-D and 3-D, about 15 % faster than 10.
@@ -283,8 +286,8 @@ void BM_nanoflann_build(benchmark::State& state, long nominal, Order order) {
     benchmark::ClobberMemory();
   }
   state.counters["N"] = static_cast<double>(x.size());
-  state.counters["particles_per_s"] =
-      benchmark::Counter(static_cast<double>(x.size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["particles_per_s"] = benchmark::Counter(
+      static_cast<double>(x.size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 // Build the index, then a radius search around every particle: the same work as
@@ -306,17 +309,22 @@ void BM_nanoflann_search(benchmark::State& state, long nominal, Order order, int
   set_common_counters(state, x.size(), pairs, total);
   sphmix::CellList<D> cells(kRadius);
   cells.build(x);
-  if (cell_list_pairs<D>(cells, x) != pairs) state.SkipWithError("nanoflann and the cell list disagree on the pair count");
+  if (cell_list_pairs<D>(cells, x) != pairs)
+    state.SkipWithError("nanoflann and the cell list disagree on the pair count");
 }
 
 // ---- registration ----------------------------------------------------------------------------
 
 const char* nominal_name(long n) {
   switch (n) {
-    case 1000: return "1e3";
-    case 10000: return "1e4";
-    case 100000: return "1e5";
-    default: return "1e6";
+    case 1000:
+      return "1e3";
+    case 10000:
+      return "1e4";
+    case 100000:
+      return "1e5";
+    default:
+      return "1e6";
   }
 }
 
@@ -343,18 +351,25 @@ void register_dim() {
   constexpr Order orders[] = {Order::shuffled, Order::sorted};
   for (long n : sizes) {
     for (Order o : orders) {
+      // The shuffled 10^6 sets take seconds per pass (every query misses the cache): only the
+      // search itself is compared there, to keep the whole run to a few minutes.
+      const bool search_only = n >= 1000000 && o == Order::shuffled;
       for (int t : {1, 2}) {
         size_run(benchmark::RegisterBenchmark(case_name("BM_cell_list_build", D, n, o, t).c_str(),
                                               BM_cell_list_build<D>, n, o, t),
                  n, 5);
-        size_run(benchmark::RegisterBenchmark(case_name("BM_cell_list_visit", D, n, o, t).c_str(),
-                                              BM_cell_list_visit<D>, n, o, t),
-                 n, 3);
+        if (!search_only) {
+          size_run(benchmark::RegisterBenchmark(case_name("BM_cell_list_visit", D, n, o, t).c_str(),
+                                                BM_cell_list_visit<D>, n, o, t),
+                   n, 3);
+        }
         size_run(benchmark::RegisterBenchmark(case_name("BM_cell_list_search", D, n, o, t).c_str(),
                                               BM_cell_list_search<D>, n, o, t),
                  n, 3);
-        size_run(benchmark::RegisterBenchmark(case_name("BM_density", D, n, o, t).c_str(), BM_density<D>, n, o, t), n,
-                 2);
+        if (!search_only) {
+          size_run(benchmark::RegisterBenchmark(case_name("BM_density", D, n, o, t).c_str(), BM_density<D>, n, o, t), n,
+                   2);
+        }
         size_run(benchmark::RegisterBenchmark(case_name("BM_nanoflann_search", D, n, o, t).c_str(),
                                               BM_nanoflann_search<D>, n, o, t),
                  n, 1);
@@ -374,12 +389,11 @@ BENCHMARK_TEMPLATE(BM_kernel, sphmix::CubicSpline<2>)->Name("BM_kernel/cubic_spl
 BENCHMARK_TEMPLATE(BM_kernel, sphmix::CubicSpline<3>)->Name("BM_kernel/cubic_spline/3D");
 
 int main(int argc, char** argv) {
-  // Unless told otherwise, measure each small case for 0.2 s rather than 0.5 s.
+  // Unless told otherwise, measure each small case for 0.1 s rather than 0.5 s.
   std::vector<char*> args(argv, argv + argc);
-  std::string min_time = "--benchmark_min_time=0.2";
-  const bool has_min_time = std::any_of(args.begin(), args.end(), [](const char* a) {
-    return std::strncmp(a, "--benchmark_min_time", 20) == 0;
-  });
+  std::string min_time = "--benchmark_min_time=0.1";
+  const bool has_min_time = std::any_of(args.begin(), args.end(),
+                                        [](const char* a) { return std::strncmp(a, "--benchmark_min_time", 20) == 0; });
   if (!has_min_time) args.insert(args.begin() + 1, min_time.data());
   int n = static_cast<int>(args.size());
   register_dim<2>();

@@ -7,14 +7,21 @@
 ///  - position x_g = x − 2 d n (d = distance to the wall, n its unit normal into the body);
 ///  - velocity relative to the wall: free-slip reflects its normal component, no-slip reverses
 ///    it, so the wall is impermeable and moves with its own velocity;
-///  - effective stress R σ′ R with R = I − 2 n nᵀ (no shear on a free-slip wall), and the
-///    same density, porosity and mass;
+///  - effective stress R σ′ R − ρ′ (g·(x_g − x)) ĝĝᵀ with R = I − 2 n nᵀ (no shear on a
+///    free-slip wall): the mirrored stress plus the geostatic extrapolation of the vertical
+///    effective stress, so that soil at rest under gravity stays at rest. At rest
+///    ∇·σ′ = −ρ′ g with ρ′ the buoyant apparent density ρ_s − (1 − n) ρ̃₀ when the body has
+///    water (the rest of the weight is carried by the pore pressure) and ρ_s when it is dry;
+///    without gravity this is R σ′ R itself. Density, porosity and mass are the source's;
 ///  - water pressure p + ρ̃₀ g·(x_g − x): the hydrostatic extrapolation, so that water at rest
 ///    under gravity stays at rest (Adami et al. 2012); without gravity this is p itself.
 /// A wall may be *permeable* to water (a drained plate): its water ghosts then keep the
 /// velocity of their source (water flows through, ∂v/∂n = 0) and take the pressure −p, so
 /// that the pressure passes through zero on the wall (a drained, p = 0 boundary, linearly
-/// extrapolated). Water sources that have crossed a permeable wall make no ghost.
+/// extrapolated; for hydrostatic water below the wall, −p is also its hydrostatic
+/// extrapolation). At a corner the hydrostatic shift applies to the reflections through
+/// impermeable walls only, and each permeable reflection then changes the sign.
+/// Water sources that have crossed a permeable wall make no ghost.
 /// The same planes serve 2-D and 3-D.
 
 #include <sphmix/physics/mixture.hpp>
@@ -50,19 +57,31 @@ class MirrorWalls {
 
   template <class M>
   void soil_halo(M& m) const {
-    mirror(m, m.soil, m.soil_halo, false, [](auto& set, index_t src, index_t g, const Mat3<T>& r, int) {
-      set.template get<field::EffectiveStress>(g) = r * set.template get<field::EffectiveStress>(src) * r;
-    });
+    const Vec<Dim, T> g = m.params.gravity;
+    const T g2 = g.squaredNorm();
+    // ĝĝᵀ as a 3 × 3 tensor (zero when there is no gravity).
+    Mat3<T> gg = Mat3<T>::Zero();
+    if (g2 > T(0)) gg.template topLeftCorner<Dim, Dim>() = g * g.transpose() / g2;
+    const bool saturated = m.water.owned_size() > 0;
+    const T rho_f0 = m.water_eos.reference_density();
+    mirror(m, m.soil, m.soil_halo, false,
+           [&](auto& set, index_t src, index_t gh, const Mat3<T>& r, int, const Vec<Dim, T>& dx) {
+             const T rho = set.template get<field::Density>(src);
+             const T n = set.template get<field::Porosity>(src);
+             const T buoyant = saturated ? rho - (T(1) - n) * rho_f0 : rho;
+             set.template get<field::EffectiveStress>(gh) =
+                 r * set.template get<field::EffectiveStress>(src) * r - buoyant * g.dot(dx) * gg;
+           });
   }
 
   template <class M>
   void water_halo(M& m) const {
     const T rho0 = m.water_eos.reference_density();
     const Vec<Dim, T> g = m.params.gravity;
-    mirror(m, m.water, m.water_halo, true, [&](auto& set, index_t src, index_t gh, const Mat3<T>&, int sign) {
-      const Vec<Dim, T> dx = set.template get<field::Position>(gh) - set.template get<field::Position>(src);
-      set.template get<field::Pressure>(gh) = T(sign) * (set.template get<field::Pressure>(src) + rho0 * g.dot(dx));
-    });
+    mirror(m, m.water, m.water_halo, true,
+           [&](auto& set, index_t src, index_t gh, const Mat3<T>&, int sign, const Vec<Dim, T>& dx) {
+             set.template get<field::Pressure>(gh) = T(sign) * (set.template get<field::Pressure>(src) + rho0 * g.dot(dx));
+           });
   }
 
   /// Bit k set when plane k is permeable.
@@ -96,6 +115,9 @@ class MirrorWalls {
         Vec<Dim, T> vg = set.template get<field::Velocity>(i);
         Mat<Dim, T> r = Mat<Dim, T>::Identity();
         int sign = 1;
+        // Shift of the image through the walls that are impermeable to this phase: the
+        // hydrostatic/geostatic extrapolation distance (a drained wall flips the sign instead).
+        Vec<Dim, T> shift = Vec<Dim, T>::Zero();
         for (std::size_t k = 0; k < np; ++k) {
           if (!(subset & (1u << k))) continue;
           const WallPlane<Dim, T>& pl = planes_[k];
@@ -107,6 +129,7 @@ class MirrorWalls {
             sign = -sign;  // drained: p passes through zero, water flows through unchanged
             continue;
           }
+          shift -= T(2) * d * pl.normal;
           Vec<Dim, T> rel = vg - pl.velocity;
           if (slip_ == Slip::free) {
             rel -= T(2) * rel.dot(pl.normal) * pl.normal;
@@ -117,7 +140,7 @@ class MirrorWalls {
         }
         const index_t g = set.add_halo_copy(i, xg);
         set.template get<field::Velocity>(g) = vg;
-        extra(set, i, g, embed3<Dim, T>(r) + corner3<Dim, T>(), sign);
+        extra(set, i, g, embed3<Dim, T>(r) + corner3<Dim, T>(), sign, shift);
         halo.add(i, r, subset);
       }
     }

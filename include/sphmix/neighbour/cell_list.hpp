@@ -12,12 +12,17 @@
 /// Queries may come from any point set (soil → water, water → wall, halo copies included):
 /// points outside the box simply see fewer cells.
 ///
-/// Performance notes (see docs/performance.md):
-///  - The sorted copy of the positions is stored one coordinate array per axis, and a query
-///    tests each row of cells in blocks: squared distances first (a loop the compiler
-///    vectorises), then a branch-free compaction of the hits, then the callbacks. The
-///    in/out test is unpredictable (a third of the candidates are neighbours in 2-D), so a
-///    branch per candidate would cost a misprediction every few candidates.
+/// Performance notes (measurements in docs/performance.md):
+///  - The sorted copy of the positions is stored one coordinate array per axis. A query
+///    skips the end cells of a row that lie beyond the radius (judged from its distance to
+///    the cell faces), then tests each row in blocks: squared distances four at a time (SSE2
+///    for double), the passing slots appended to a small list without a branch per
+///    candidate, then one callback per hit. The in/out test is unpredictable (a third of the
+///    candidates pass in 2-D, a fifth in 3-D), so a branch per candidate would cost a
+///    misprediction every few candidates.
+///  - Visits, their order and the x_ij and r handed to the callback are those of the plain
+///    loop over the rows (`if ((x - x_k).squaredNorm() < radius²) f(...)`), bit for bit with
+///    the default x86-64 flags.
 ///  - The build runs in parallel: each thread bins a contiguous chunk of the particles into
 ///    its own histogram, and the scatter gives thread t's particles the slots after those of
 ///    threads < t in each cell. The result is exactly the serial stable counting sort, for any
@@ -28,9 +33,9 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <cmath>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -101,7 +106,8 @@ class CellList {
 
     // Bounding box and finiteness, one chunk of particles per thread. Min and max are exact,
     // so the box does not depend on the split; the first bad particle is reported.
-    index_t chunks = std::min<index_t>(static_cast<index_t>(std::max(max_threads(), 1)), (n + kMinChunk - 1) / kMinChunk);
+    index_t chunks =
+        std::min<index_t>(static_cast<index_t>(std::max(max_threads(), 1)), (n + kMinChunk - 1) / kMinChunk);
     std::vector<vector_type> chunk_lo(chunks, x[0]);
     std::vector<vector_type> chunk_hi(chunks, x[0]);
     std::vector<index_t> chunk_bad(chunks, n);
@@ -141,8 +147,8 @@ class CellList {
       total *= static_cast<std::size_t>(ncell_[d]);
       if (total > max_cells(n)) {
         std::ostringstream msg;
-        msg << "CellList::build: the particles span a box needing more than " << max_cells(n)
-            << " cells of size " << radius_ << " (axis " << d << " from " << lo[d] << " to " << hi[d]
+        msg << "CellList::build: the particles span a box needing more than " << max_cells(n) << " cells of size "
+            << radius_ << " (axis " << d << " from " << lo[d] << " to " << hi[d]
             << "); a particle has probably left the domain";
         throw std::runtime_error(msg.str());
       }
@@ -394,11 +400,11 @@ class CellList {
   vector_type lo_ = vector_type::Zero();
   std::array<long, Dim> ncell_{};
   std::array<long, Dim> stride_{};
-  std::vector<index_t> start_;                  ///< first slot of each cell, and the total
-  std::vector<index_t> counts_;                 ///< per-chunk histograms, then next slots
-  std::vector<index_t> index_;                  ///< particle in each slot: order()
-  std::vector<std::size_t> cell_of_;            ///< cell of each particle
-  std::array<std::vector<T>, Dim> sorted_;      ///< coordinates in slot order, one array per axis
+  std::vector<index_t> start_;              ///< first slot of each cell, and the total
+  std::vector<index_t> counts_;             ///< per-chunk histograms, then next slots
+  std::vector<index_t> index_;              ///< particle in each slot: order()
+  std::vector<std::size_t> cell_of_;        ///< cell of each particle
+  std::array<std::vector<T>, Dim> sorted_;  ///< coordinates in slot order, one array per axis
 };
 
 }  // namespace sphmix

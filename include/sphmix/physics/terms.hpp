@@ -365,8 +365,10 @@ struct PorePressureCoupling {
       const index_t g = ns_owned + k;
       const index_t src = m.soil_halo.source[k];
       const int flips = std::popcount(m.soil_halo.planes[k] & m.permeable_planes);
-      // Periodic images (no wall plane) are the same water: no extrapolation.
-      const T shift = m.soil_halo.planes[k] != 0 ? rho0 * m.params.gravity.dot(xs[g] - xs[src]) : T(0);
+      // Periodic images (no wall plane) are the same water: no extrapolation. Through a
+      // drained wall the water ghosts take −p (no hydrostatic shift), so the same here.
+      const bool shifted = m.soil_halo.planes[k] != 0 && flips == 0;
+      const T shift = shifted ? rho0 * m.params.gravity.dot(xs[g] - xs[src]) : T(0);
       const T base = pbar[src] + shift;
       pbar[g] = (flips % 2 == 0) ? base : -base;
     }

@@ -17,8 +17,8 @@
 ///    skips the end cells of a row that lie beyond the radius (judged from its distance to
 ///    the cell faces), then tests each row in blocks: squared distances four at a time (SSE2
 ///    for double), the passing slots appended to a small list without a branch per
-///    candidate, then one callback per hit. The in/out test is unpredictable (a third of the
-///    candidates pass in 2-D, a fifth in 3-D), so a branch per candidate would cost a
+///    candidate, then one callback per hit. The in/out test is unpredictable (two candidates in
+///    five pass in 2-D, one in five in 3-D), so a branch per candidate would cost a
 ///    misprediction every few candidates.
 ///  - Visits, their order and the x_ij and r handed to the callback are those of the plain
 ///    loop over the rows (`if ((x - x_k).squaredNorm() < radius²) f(...)`), bit for bit with

@@ -1,12 +1,17 @@
 find_package(Catch2 2.13 REQUIRED)
 
+set(SPHMIX_TEST_ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+
 # One Catch2 executable per area, mirroring include/sphmix/<area>/.
 function(sphmix_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE sphmix::sphmix sphmix_warnings Catch2::Catch2WithMain)
   add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}")
+  # ctest runs two tests at a time on this project's 2-core CI machine: each test gets one
+  # OpenMP thread (tests that compare thread counts set them explicitly), and idle threads
+  # sleep instead of spinning, so that a test never waits on a thread whose core is taken.
+  set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "${SPHMIX_TEST_ENVIRONMENT}")
 endfunction()
 
 sphmix_add_test(test_kernel SOURCES kernel/test_kernels.cpp LABELS unit)

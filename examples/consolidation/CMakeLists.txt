@@ -10,5 +10,6 @@ if(SPHMIX_BUILD_TESTS)
   add_test(NAME consolidation_short
            COMMAND consolidation ${CMAKE_CURRENT_SOURCE_DIR}/paper.toml --end-time 2.0 --no-plots --no-vtu
                    --output ${CMAKE_CURRENT_BINARY_DIR}/short-run --check-pressure-error 0.05)
-  set_tests_properties(consolidation_short PROPERTIES LABELS "validation" TIMEOUT 900)
+  set_tests_properties(consolidation_short PROPERTIES LABELS "validation" TIMEOUT 900
+                       ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 endif()

@@ -83,11 +83,12 @@ const double rho_s = (1 - kN0) * kRhoS;
 
 }  // namespace
 
-// Known defect, tracked in issue 4: the block sticks (velocity) but creeps slowly, because the
-// contact acts on the end-of-step velocity only and the mid-step evaluation sees the contact
-// row unconstrained (creep ∝ Δt). The case runs and reports, but does not fail the suite,
-// until stepping.hpp applies the contact to the predicted velocities too.
-TEST_CASE("a block on a plane with tan(theta) <= mu sticks", "[boundary][contact][friction][!mayfail]") {
+// The contact is a velocity correction at the end of the step; the stepping policy also puts
+// the last step's contact force into the velocities it predicts inside the step
+// (Plate::constrain_predicted). Without that the mid-step evaluation sees the resting row
+// unconstrained and the block creeps at a rate ∝ Δt (measured: 4.25 times the elastic bound
+// over the second half of this run); with it, it holds.
+TEST_CASE("a block on a plane with tan(theta) <= mu sticks", "[boundary][contact][friction]") {
   const double mu = 0.5;
   const double theta = std::atan(0.5 * mu);  // well inside the friction cone
   const double varsigma = 0.01;

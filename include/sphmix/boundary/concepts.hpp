@@ -7,6 +7,8 @@
 ///  - `after_evaluate(m)`: measure what the halo exerts (plate stress), with halo and cells live;
 ///  - `constrain(m, dt)`: correct owned velocities after the kick (contact), with the state at
 ///    the start of the step in m.x0_soil, m.v0_soil, m.x0_water, m.v0_water;
+///  - `constrain_predicted(m, span)`: the same correction, unrecorded, on the velocities an
+///    integrator predicts inside a step before it evaluates rates from them;
 ///  - `after_step(m, dt)`: move rigid bodies, remove outflowing particles, record histories;
 ///  - `time_step_limit(m)`.
 /// Every handler has a `name`.

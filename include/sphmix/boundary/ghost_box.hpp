@@ -42,6 +42,10 @@ class GhostBox {
     for (auto& p : plates_) p.constrain(m, dt);
   }
   template <class M>
+  void constrain_predicted(M& m, T span) const {
+    for (const auto& p : plates_) p.constrain_predicted(m, span);
+  }
+  template <class M>
   void after_step(M& m, T dt) {
     for (auto& p : plates_) p.after_step(m, dt);
   }

@@ -27,6 +27,8 @@
 
 #include <cmath>
 #include <functional>
+#include <limits>
+#include <utility>
 #include <vector>
 
 namespace sphmix {
@@ -66,6 +68,40 @@ class Plate {
       throw std::invalid_argument("Plate: the penetration factor must be in [0, 1)");
     }
     origin_ = o_.point;
+  }
+
+  /// Everything about the plate that changes while it runs (for checkpoints): restoring it
+  /// into a plate made from the same Options continues the run bit for bit.
+  struct State {
+    Vec<Dim, T> point = Vec<Dim, T>::Zero();
+    Vec<Dim, T> origin = Vec<Dim, T>::Zero();
+    Vec<Dim, T> reaction = Vec<Dim, T>::Zero();
+    Vec<Dim, T> velocity = Vec<Dim, T>::Zero();
+    Vec<Dim, T> ghost_force = Vec<Dim, T>::Zero();
+    T stress = T(0);
+    T removed_mass = T(0);
+    T max_penetration = T(0);
+    std::vector<PlateRecord<T>> history;
+    std::vector<std::pair<index_t, Vec<Dim, T>>> soil_contact, water_contact;  ///< last step's contact Δv/Δt
+    std::pair<index_t, index_t> contact_sizes{std::numeric_limits<index_t>::max(), 0};
+  };
+  [[nodiscard]] State state() const {
+    return {o_.point,     origin_,  reaction_,     velocity_,      ghost_force_,  stress_,
+            removed_mass_, max_pen_, history_,      soil_contact_, water_contact_, contact_sizes_};
+  }
+  void set_state(State st) {
+    o_.point = st.point;
+    origin_ = st.origin;
+    reaction_ = st.reaction;
+    velocity_ = st.velocity;
+    ghost_force_ = st.ghost_force;
+    stress_ = st.stress;
+    removed_mass_ = st.removed_mass;
+    max_pen_ = st.max_penetration;
+    history_ = std::move(st.history);
+    soil_contact_ = std::move(st.soil_contact);
+    water_contact_ = std::move(st.water_contact);
+    contact_sizes_ = st.contact_sizes;
   }
 
   [[nodiscard]] const Options& options() const { return o_; }
@@ -152,13 +188,43 @@ class Plate {
     o_.point += dt * vplate;
     Vec<Dim, T> force = Vec<Dim, T>::Zero();
     T fn_sum = T(0);
-    contact(m.soil, m.x0_soil, m.v0_soil, dt, m.drift_weight, vplate, force, fn_sum);
-    if (!o_.porous) contact(m.water, m.x0_water, m.v0_water, dt, m.drift_weight, vplate, force, fn_sum);
+    soil_contact_.clear();
+    water_contact_.clear();
+    contact(m.soil, m.x0_soil, m.v0_soil, dt, m.drift_weight, vplate, force, fn_sum, soil_contact_);
+    if (!o_.porous) contact(m.water, m.x0_water, m.v0_water, dt, m.drift_weight, vplate, force, fn_sum, water_contact_);
+    contact_sizes_ = {m.soil.owned_size(), m.water.owned_size()};
     velocity_ = vplate;
     reaction_ = -(force + ghost_force_);
     stress_ = (fn_sum + ghost_force_.dot(o_.normal)) / o_.area;
     history_.push_back({m.time + T(0.5) * dt, stress_, o_.target(m.time + T(0.5) * dt), displacement(),
                         vplate.dot(o_.normal)});
+  }
+
+  /// The contact force of the last step applied to the velocities an integrator predicts
+  /// inside this one (the midpoint's v_n + Δt/2 a_n, velocity Verlet's v½ + Δt/2 a_n) over
+  /// the `span` they are used for. The contact is a velocity correction at the end of the
+  /// step, so it is not in the rates a_n; without this the mid-step strain rate of a row
+  /// resting on the plate carries Δt/2 times its unresisted acceleration every step, and a
+  /// block that sticks on an incline creeps at a rate ∝ Δt. Last step's force is the
+  /// constraint force of a resting or steadily sliding contact to within one step's change.
+  /// A servo plate gets the tangential (friction) part only: its normal impulse is mostly the
+  /// plate's own advance in that step, which its ghosts (moving with it) already pass to the
+  /// row through the kernel; adding it to the mid-step velocities as well made the servo test
+  /// chatter (settling 1.5 τ ln 100 instead of 1.06, ±20 % while holding), and so did
+  /// projecting the predicted velocities afresh (a second contact solve). The tangential part
+  /// alone leaves a sticking block creeping at 1.6 times its elastic bound; both parts hold it.
+  /// Skipped for a step after particles were added or removed (the indices changed).
+  template <class M>
+  void constrain_predicted(M& m, T span) const {
+    if (contact_sizes_ != std::pair<index_t, index_t>{m.soil.owned_size(), m.water.owned_size()}) return;
+    const Vec<Dim, T> n = o_.normal;
+    const T keep_normal = o_.servo ? T(0) : T(1);
+    auto apply = [&](auto& set, const std::vector<std::pair<index_t, Vec<Dim, T>>>& rows) {
+      auto& v = set.template get<field::Velocity>();
+      for (const auto& [i, a] : rows) v[i] += span * (a - (T(1) - keep_normal) * a.dot(n) * n);
+    };
+    apply(m.soil, soil_contact_);
+    apply(m.water, water_contact_);
   }
 
   template <class M>
@@ -207,7 +273,8 @@ class Plate {
 
   template <class Set>
   void contact(Set& set, const std::vector<Vec<Dim, T>>& x0, const std::vector<Vec<Dim, T>>& v0, T dt, T c,
-               const Vec<Dim, T>& vplate, Vec<Dim, T>& force, T& fn_sum) const {
+               const Vec<Dim, T>& vplate, Vec<Dim, T>& force, T& fn_sum,
+               std::vector<std::pair<index_t, Vec<Dim, T>>>& rows) const {
     auto& v = set.template get<field::Velocity>();
     const auto& mass = set.template get<field::Mass>();
     const T k = T(2) / (dt * dt);
@@ -232,6 +299,7 @@ class Plate {
       v[i] += dv;
       force += mass[i] * dv / dt;
       fn_sum += mass[i] * dv.dot(o_.normal) / dt;
+      rows.emplace_back(i, Vec<Dim, T>(dv / dt));
     }
   }
 
@@ -244,6 +312,10 @@ class Plate {
   T removed_mass_ = T(0);
   T max_pen_ = T(0);
   std::vector<PlateRecord<T>> history_;
+  // Contact accelerations of the last step (particle index, Δv/Δt) and the set sizes they
+  // belong to, for constrain_predicted.
+  std::vector<std::pair<index_t, Vec<Dim, T>>> soil_contact_, water_contact_;
+  std::pair<index_t, index_t> contact_sizes_{std::numeric_limits<index_t>::max(), 0};
 };
 
 }  // namespace sphmix

@@ -206,6 +206,14 @@ class SteppingPolicyWith {
     });
   }
 
+  // Contact on velocities predicted inside the step (not recorded; see Plate).
+  template <class M>
+  void constrain_predicted(M& m, typename M::scalar_type span) {
+    boundaries_.each([&](auto& h) {
+      if constexpr (requires { h.constrain_predicted(m, span); }) h.constrain_predicted(m, span);
+    });
+  }
+
   template <class M>
   void finish_step(M& m, typename M::scalar_type dt) {
     m.soil.clear_halo();
@@ -268,6 +276,7 @@ class SteppingPolicyWith {
     m.v_half_water.assign(vw.begin(), vw.begin() + std::ptrdiff_t(nw));
     if (!m.soil_held) parallel_for(ns, [&](index_t i) { vs[i] = m.v_half_soil[i] + half * m.acc0_soil[i]; });
     parallel_for(nw, [&](index_t a) { vw[a] = m.v_half_water[a] + half * m.acc0_water[a]; });
+    constrain_predicted(m, half);
     evaluate(m);
     cached_ = true;
     // Trapezoidal correction of the rate-integrated fields, then the second kick.
@@ -315,6 +324,7 @@ class SteppingPolicyWith {
     const T half = T(0.5) * dt;
     advance_rates(m, half);
     kick(m, half);
+    constrain_predicted(m, half);
     parallel_for(ns, [&](index_t i) { xs[i] = m.x0_soil[i] + half * m.v0_soil[i]; });
     parallel_for(nw, [&](index_t a) { xw[a] = m.x0_water[a] + half * m.v0_water[a]; });
     m.time += half;

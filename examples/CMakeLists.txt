@@ -1,1 +1,2 @@
 add_subdirectory(consolidation)
+add_subdirectory(verification)

@@ -1,0 +1,214 @@
+#pragma once
+/// \file
+/// Shared pieces of the verification cases (docs/validation.md, "Verification suite"): the
+/// materials and numerics are those of a ConsolidationScenario (so any consolidation TOML file
+/// can supply them), the particles are saturated lattice boxes in 2-D or 3-D, and the stepping
+/// policy is the paper's assembly (every term of section 3) plus, where a case needs one, an
+/// extra term such as a surface traction.
+///
+/// Conventions as elsewhere in sphmix: y (2-D) or z (3-D) is up, gravity points down, stresses
+/// are tension positive in σ′ (compression negative) while a load or a plate stress is
+/// compression positive, and p is the pore pressure (compression positive).
+
+#include <sphmix/scenario/consolidation.hpp>
+#include <sphmix/scenario/lattice.hpp>
+#include <sphmix/step/assemblies.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <utility>
+#include <vector>
+
+namespace sphmix {
+
+/// The paper's terms (section 3) followed by any extra terms, with a chosen integrator.
+template <class B, class Integrator, class... Extra>
+using PaperStepPlus =
+    SteppingPolicyWith<Integrator, B, terms::MassAndPorosity, terms::DensityDiffusion, terms::EffectiveStressRate,
+                       terms::EffectiveStressDivergence, terms::SoilArtificialViscosity, terms::SoilArtificialStress,
+                       terms::WaterPressureGradient, terms::WaterArtificialViscosity, terms::WaterArtificialPressure,
+                       terms::WaterViscousStress, terms::PorePressureCoupling, terms::DarcyDrag, terms::Gravity,
+                       Extra...>;
+
+/// The paper's assembly with the numerics of scenario `s` (δ-SPH, drag integration, CFL).
+template <class Integrator, class B, class... Extra>
+PaperStepPlus<B, Integrator, Extra...> make_paper_step(B boundaries, const ConsolidationScenario& s, Extra... extra) {
+  terms::DensityDiffusion diffusion;
+  diffusion.delta = s.numerics.density_diffusion;
+  diffusion.form = s.numerics.diffusion_form;
+  PaperStepPlus<B, Integrator, Extra...> step(
+      std::move(boundaries), terms::MassAndPorosity{}, diffusion, terms::EffectiveStressRate{},
+      terms::EffectiveStressDivergence{}, terms::SoilArtificialViscosity{}, terms::SoilArtificialStress{},
+      terms::WaterPressureGradient{}, terms::WaterArtificialViscosity{}, terms::WaterArtificialPressure{},
+      terms::WaterViscousStress{}, terms::PorePressureCoupling{}, terms::DarcyDrag(s.numerics.drag), terms::Gravity{},
+      std::move(extra)...);
+  step.cfl = s.numerics.cfl;
+  return step;
+}
+
+/// A saturated lattice box [lo, hi] of the scenario's soil and water (spacing
+/// s.geometry.spacing), at rest and stress-free; gravity s.numerics.gravity along −e_Dim.
+template <int Dim>
+StandardMixture<Dim> make_saturated_box(const ConsolidationScenario& s, const Vec<Dim, double>& lo,
+                                        const Vec<Dim, double>& hi) {
+  MixtureParameters<Dim> p;
+  p.soil_grain_density = s.soil.grain_density;
+  p.conductivity = s.soil.conductivity;
+  p.water_viscosity = s.water.viscosity;
+  p.gravity = Vec<Dim, double>::Zero();
+  p.gravity[Dim - 1] = -s.numerics.gravity;
+  p.spacing = s.geometry.spacing;
+  StandardMixture<Dim> m(WendlandC2<Dim>(s.smoothing_length()),
+                         LinearElastic<>::from_lame(s.soil.lambda, s.soil.shear_modulus),
+                         TaitWater<>(s.water.density, s.water.sound_speed), p);
+  SaturatedBox<Dim> box;
+  box.lo = lo;
+  box.hi = hi;
+  box.spacing = s.geometry.spacing;
+  box.porosity = s.soil.porosity;
+  box.grain_density = s.soil.grain_density;
+  box.water_density = s.water.density;
+  global_id_t id = 0;
+  fill_saturated_box(box, m.soil, m.water, id);
+  return m;
+}
+
+/// Material constants of a scenario that the reference solutions need.
+struct MixtureConstants {
+  double n, rho_s, rho_f, rho_mix;  ///< porosity, apparent soil/water densities, ρ_s + ρ_f
+  double M, K_f, G, nu;             ///< constrained modulus, water bulk modulus, shear modulus, Poisson
+  double gamma_w, gamma_buoyant;    ///< ρ̃_f g, γ′ = (1 − n)(ρ̃_s − ρ̃_f) g [N/m³]
+  double c_u;                       ///< undrained coupled wave speed √((M + K_f/n)/ρ_mix) [m/s]
+  /// Critical hydraulic gradient for heave i_c = (1 − n)(ρ̃_s − ρ̃_f)/ρ̃_f = γ′/γ_w.
+  [[nodiscard]] double critical_gradient() const { return gamma_buoyant / gamma_w; }
+  /// Coefficient of earth pressure at rest K₀ = ν/(1 − ν).
+  [[nodiscard]] double k0() const { return nu / (1 - nu); }
+};
+
+/// `g` is the gravity used for γ_w and γ′ (the drag law's g when the scenario has none).
+inline MixtureConstants mixture_constants(const ConsolidationScenario& s, double g = 9.81) {
+  MixtureConstants c{};
+  c.n = s.soil.porosity;
+  c.rho_s = (1 - c.n) * s.soil.grain_density;
+  c.rho_f = c.n * s.water.density;
+  c.rho_mix = c.rho_s + c.rho_f;
+  c.M = s.constrained_modulus();
+  c.K_f = s.water_bulk_modulus();
+  c.G = s.soil.shear_modulus;
+  c.nu = s.poisson_ratio();
+  c.gamma_w = s.water.density * g;
+  c.gamma_buoyant = (1 - c.n) * (s.soil.grain_density - s.water.density) * g;
+  c.c_u = std::sqrt((c.M + c.K_f / c.n) / c.rho_mix);
+  return c;
+}
+
+/// Sets the hydrostatic and geostatic rest state of a saturated layer whose top (soil surface
+/// and water table) is at height `top`: water with the Tait equation on its intrinsic density
+/// is at rest when dp/dz = ρ̃(p) g (z the depth), p(z) = B[(1 + 6 ρ̃₀ g z/(7B))^{7/6} − 1]
+/// (B = ρ̃₀ c_f²/7), ≈ γ_w z; the skeleton carries the rest of the weight,
+/// σ′_v = −(1 − n)(ρ̃_s g z − p(z)) ≈ −γ′ z, and σ′_h = K₀ σ′_v in every horizontal direction
+/// (in plane strain σ′_zz is horizontal too). Uses the mixture's gravity.
+template <class M>
+void set_geostatic_state(M& m, double top, double k0) {
+  constexpr int D = M::dim;
+  const double g = -m.params.gravity[D - 1];
+  const double rho_f0 = m.water_eos.reference_density();
+  const double b = m.water_eos.bulk_modulus() / 7.0;
+  auto p_of = [&](double z) { return b * (std::pow(1 + 6 * rho_f0 * g * z / (7 * b), 7.0 / 6.0) - 1); };
+  const double rho_grain = m.params.soil_grain_density;
+  for (index_t i = 0; i < m.soil.owned_size(); ++i) {
+    const double z = top - m.soil.template get<field::Position>(i)[D - 1];
+    const double n = m.soil.template get<field::Porosity>(i);
+    const double sv = -(1 - n) * (rho_grain * g * z - p_of(z));
+    Mat3<double> s = Mat3<double>::Identity() * (k0 * sv);
+    s(D - 1, D - 1) = sv;
+    m.soil.template get<field::EffectiveStress>(i) = s;
+  }
+  for (index_t a = 0; a < m.water.owned_size(); ++a) {
+    const double z = top - m.water.template get<field::Position>(a)[D - 1];
+    const double n = m.water.template get<field::Porosity>(a);
+    m.water.template get<field::Density>(a) = n * m.water_eos.density(p_of(z));
+    m.water.template get<field::Pressure>(a) = p_of(z);
+  }
+}
+
+/// Hydrostatic pressure of Tait water at depth z below the water table: the rest profile
+/// set_geostatic_state uses.
+template <class M>
+double hydrostatic_pressure(const M& m, double z) {
+  const double g = -m.params.gravity[M::dim - 1];
+  const double rho_f0 = m.water_eos.reference_density();
+  const double b = m.water_eos.bulk_modulus() / 7.0;
+  return b * (std::pow(1 + 6 * rho_f0 * g * z / (7 * b), 7.0 / 6.0) - 1);
+}
+
+namespace terms {
+
+/// A uniform normal traction on a free soil surface: the soil particles listed (the surface
+/// row, chosen once) share the force σ(t) A along −n (σ compression positive, n the outward
+/// normal of the surface, A its area: m per metre in 2-D, m² in 3-D). At a drained surface the
+/// total stress is the effective stress, so a load on the skeleton alone is the whole load.
+/// The indices refer to owned soil particles, which the stepping policy never reorders.
+template <int Dim>
+struct SurfaceTraction {
+  static constexpr const char* name = "surface traction";
+  std::vector<index_t> particles;
+  Vec<Dim, double> outward = Vec<Dim, double>::UnitY();
+  double area = 1;
+  std::function<double(double)> stress = [](double) { return 0.0; };
+
+  template <class M>
+  void accumulate(M& m) const {
+    if (particles.empty()) return;
+    const double force = stress(double(m.time)) * area / double(particles.size());
+    for (index_t i : particles) {
+      m.soil_acc[i] -= (force / m.soil.template get<field::Mass>(i)) * outward;
+    }
+  }
+};
+
+}  // namespace terms
+
+/// Indices of the owned soil particles within half a spacing of the highest one along e_Dim:
+/// the top row of a lattice.
+template <class M>
+std::vector<index_t> top_soil_row(const M& m) {
+  constexpr int D = M::dim;
+  double top = -std::numeric_limits<double>::infinity();
+  const auto& x = m.soil.template get<field::Position>();
+  for (index_t i = 0; i < m.soil.owned_size(); ++i) top = std::max(top, double(x[i][D - 1]));
+  std::vector<index_t> out;
+  for (index_t i = 0; i < m.soil.owned_size(); ++i)
+    if (x[i][D - 1] > top - 0.5 * m.params.spacing) out.push_back(i);
+  return out;
+}
+
+/// Indices of owned particles of `set` whose coordinate e_Dim lies in [lo, hi).
+template <int D, class Set>
+std::vector<index_t> particles_in_layer(const Set& set, double lo, double hi) {
+  std::vector<index_t> out;
+  const auto& x = set.template get<field::Position>();
+  for (index_t i = 0; i < set.owned_size(); ++i)
+    if (x[i][D - 1] >= lo && x[i][D - 1] < hi) out.push_back(i);
+  return out;
+}
+
+/// Mean of a scalar field over the listed particles.
+template <class Tag, class Set>
+double mean_of(const Set& set, const std::vector<index_t>& idx) {
+  double s = 0;
+  for (index_t i : idx) s += set.template get<Tag>(i);
+  return idx.empty() ? 0.0 : s / double(idx.size());
+}
+
+/// Mean coordinate e_d of the listed particles.
+template <class Set>
+double mean_coordinate(const Set& set, const std::vector<index_t>& idx, int d) {
+  double s = 0;
+  for (index_t i : idx) s += set.template get<field::Position>(i)[d];
+  return idx.empty() ? 0.0 : s / double(idx.size());
+}
+
+}  // namespace sphmix

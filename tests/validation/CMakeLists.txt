@@ -1,0 +1,9 @@
+# Verification suite beyond the paper (docs/validation.md, "Verification suite"): short, coarse
+# versions of the cases that examples/verification runs in full, each asserting its bound
+# against reference numbers computed from the formulas (physics.md §4).
+find_package(tomlplusplus REQUIRED)
+function(sphmix_add_validation name)
+  sphmix_add_test(${name} SOURCES ${ARGN} LABELS validation)
+  target_link_libraries(${name} PRIVATE tomlplusplus::tomlplusplus)
+endfunction()
+sphmix_add_validation(validation_step_load test_step_load.cpp)

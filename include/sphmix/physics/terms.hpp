@@ -61,9 +61,17 @@ struct MassAndPorosity {
 enum class DiffusionForm { paper, antuono };
 
 /// δ-SPH density diffusion on the water, applied to the *intrinsic* density ρ̃ = ρ_f/n so that
-/// porosity gradients do not diffuse into spurious pressure:
-///   dρ_a/dt += n_a δ h c_f Σ_b V_b ψ_ab · ∇_a W_ab,  ψ_ab = [2(ρ̃_a − ρ̃_b) − c_ab] x_ab/|x_ab|²,
-/// with c_ab = 0 (paper) or (⟨∇ρ̃⟩_a + ⟨∇ρ̃⟩_b)·x_ab (Antuono).
+/// porosity gradients do not diffuse into spurious pressure, and to its non-hydrostatic part
+/// ρ̃* = ρ̃ − ρ̃₀ g·x/c_f² (the linearised hydrostatic density, as in Fourtakas et al. 2019) so
+/// that water at rest under gravity is left at rest:
+///   dρ_a/dt += n_a δ h c_f Σ_b V_b ψ_ab · ∇_a W_ab,  ψ_ab = [2(ρ̃*_a − ρ̃*_b) − c_ab] x_ab/|x_ab|²,
+/// with c_ab = 0 (paper) or (⟨∇ρ̃*⟩_a + ⟨∇ρ̃*⟩_b)·x_ab (Antuono). Without gravity ρ̃* = ρ̃ − const
+/// and this is the plain form.
+/// Ghosts: a halo particle's ρ̃ is taken from its own pressure (which the wall extrapolated
+/// hydrostatically, or antisymmetrically through a drained wall), not the density copied from
+/// its source, so the ghost field continues the fluid's; its ∇ρ̃* is its source's reflected,
+/// with the sign flipped through a drained wall (there ρ̃* is odd about the plane). With the
+/// copied density a column at rest next to a wall diffused mass across it and drifted.
 struct DensityDiffusion {
   static constexpr const char* name = "delta-SPH density diffusion";
   double delta = 0.1;
@@ -74,30 +82,42 @@ struct DensityDiffusion {
     using T = typename M::scalar_type;
     using vec = typename M::vec;
     const index_t nall = m.water.size();
+    const index_t nown = m.water.owned_size();
+    const auto& x = m.water.template get<field::Position>();
+    const auto& p = m.water.template get<field::Pressure>();
+    const T cf = m.water_eos.sound_speed();
+    const vec gh = m.water_eos.reference_density() / (cf * cf) * m.params.gravity;  // ∇ρ̃_H
     std::vector<T> rt(nall);
-    for (index_t a = 0; a < nall; ++a) rt[a] = m.intrinsic_water_density(a);
+    for (index_t a = 0; a < nall; ++a) {
+      const T rho = a < nown ? m.intrinsic_water_density(a) : m.water_eos.density(p[a]);
+      rt[a] = rho - gh.dot(x[a]);
+    }
     std::vector<vec> grad;
     if (form == DiffusionForm::antuono) {
-      // Renormalised gradient of ρ̃ for owned particles; halo copies take their own corrected
-      // value computed in the same way (they are mirror or periodic images).
+      // Renormalised gradient of ρ̃* for owned particles; halo copies take their source's.
       grad.assign(nall, vec::Zero());
-      parallel_for(m.water.owned_size(), [&](index_t a) {
+      parallel_for(nown, [&](index_t a) {
         vec g = vec::Zero();
         m.water_water.for_each(a, [&](const auto& pr) {
-        const index_t b = pr.j;
+          const index_t b = pr.j;
           g += m.water_volume[b] * (rt[b] - rt[a]) * pr.grad;
         });
         grad[a] = m.water_correction[a] * g;
       });
-      M::extend_to_halo(grad, m.water.owned_size(), m.water_halo);
+      M::extend_to_halo(grad, nown, m.water_halo);
+      for (index_t k = 0; k < m.water_halo.source.size(); ++k) {
+        if (std::popcount(m.water_halo.planes[k] & m.permeable_planes) % 2 == 1) grad[nown + k] = -grad[nown + k];
+      }
     }
-    const T coef = T(delta) * m.kernel.h() * m.water_eos.sound_speed();
+    const T coef = T(delta) * m.kernel.h() * cf;
     const auto& nw = m.water.template get<field::Porosity>();
     const T eps2 = T(0.01) * m.kernel.h() * m.kernel.h();
-    parallel_for(m.water.owned_size(), [&](index_t a) {
+    parallel_for(nown, [&](index_t a) {
       T sum = T(0);
       m.water_water.for_each(a, [&](const auto& pr) {
-        const index_t b = pr.j; const auto& xab = pr.xij; const T r = pr.r;
+        const index_t b = pr.j;
+        const auto& xab = pr.xij;
+        const T r = pr.r;
         if (b == a) return;
         T psi = T(2) * (rt[a] - rt[b]);
         if (form == DiffusionForm::antuono) psi -= (grad[a] + grad[b]).dot(xab);
@@ -106,7 +126,6 @@ struct DensityDiffusion {
       m.water_drho[a] += nw[a] * coef * sum;
     });
   }
-
 };
 
 /// Elastic effective-stress rate from the constitutive law (eq. 21–22 with Jaumann rotation).
@@ -260,7 +279,13 @@ struct WaterArtificialPressure {
     const auto& p = m.water.template get<field::Pressure>();
     const T wdd = m.kernel.value(m.params.spacing);
     const T expo = m.kernel.value(T(0)) / wdd;
-    auto rfac = [&](index_t a) { return p[a] < T(0) ? T(epsilon) * -p[a] / (rho[a] * rho[a]) : T(0); };
+    // A ghost carries its source's correction: through a drained wall its pressure is −p by
+    // construction (the p = 0 condition), not a tension of the water.
+    const index_t nown = m.water.owned_size();
+    auto rfac = [&](index_t b) {
+      const index_t a = b < nown ? b : m.water_halo.source[b - nown];
+      return p[a] < T(0) ? T(epsilon) * -p[a] / (rho[a] * rho[a]) : T(0);
+    };
     parallel_for(m.water.owned_size(), [&](index_t a) {
       const T ra = rfac(a);
       typename M::vec acc = M::vec::Zero();

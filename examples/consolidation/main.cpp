@@ -3,23 +3,35 @@
 // with every pore-pressure profile compared against the 1-D Biot solution for the fluid
 // stiffness actually used, superposed over the plate stress actually applied.
 //
-// Exit codes: 0 success, 2 bad input (scenario or command line), 3 the run failed (blew up,
-// or a --check bound was exceeded).
+// Exit codes: 0 success; 2 bad input (scenario, command line or restart checkpoint); 3 the run
+// failed (blew up: the last good state is written as last_good.ckpt and last_good_*.vtu; or a
+// --check bound was exceeded); 4 interrupted by SIGINT or SIGTERM after finishing the current
+// step and writing checkpoint.ckpt, from which --restart continues.
+//
+// Reliability (docs/reliability.md): every step is checked for non-finite fields, particles
+// outside the domain and a collapsing stable time step; checkpoints (every
+// output.checkpoint_interval or --checkpoint-interval simulated seconds, and on a signal) hold
+// the whole state of the run, so that a restarted run writes bit for bit the files an
+// uninterrupted one does.
 #include <sphmix/analysis/probes.hpp>
+#include <sphmix/io/checkpoint.hpp>
 #include <sphmix/io/csv.hpp>
 #include <sphmix/io/vtu.hpp>
 #include <sphmix/scenario/consolidation_setup.hpp>
+#include <sphmix/step/health.hpp>
 #include <sphmix/verification/biot1d.hpp>
 
 #include <CLI/CLI.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -31,6 +43,7 @@ namespace {
 
 constexpr int kBadInput = 2;
 constexpr int kRunFailed = 3;
+constexpr int kInterrupted = 4;
 
 struct Options {
   std::string scenario;
@@ -42,6 +55,45 @@ struct Options {
   bool vtu = true;
   bool quiet = false;
   double check_pressure = 0;  // fail (exit 3) if max |p − p_ref|/σ for t ≥ 0.5 s exceeds this
+  double checkpoint_interval = -1;  // < 0: output.checkpoint_interval
+  std::string restart;
+  long raise_signal_at_step = 0;  // test hook: raise SIGTERM after this step
+  long poison_at_step = 0;        // test hook: make a water density NaN after this step
+};
+
+// The first SIGINT/SIGTERM sets the flag; the loop finishes its step, checkpoints and exits.
+// A second one while that happens terminates at once (the default action).
+std::atomic<int> g_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free, "the signal flag must be async-signal-safe");
+
+extern "C" void on_signal(int sig) {
+  if (g_signal.exchange(sig) != 0) {
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+  }
+}
+
+void install_signal_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+// What the time loop carries from step to step besides the mixture and the plate.
+struct LoopState {
+  long steps = 0;
+  std::uint64_t next_profile = 0;
+  double next_vtu = 0;
+  double next_history = 0;
+  double rise_time = -1;  // first time the plate stress is within 1 % of the target and stays
+  double worst_late = 0;  // max |p − p_ref|/σ for t ≥ 0.5 s, and when
+  double worst_late_time = 0;
+  std::vector<double> worst_by_time;  // (t, worst) pairs, flattened
+  std::uint64_t vtu_count = 0;
+  double wall = 0;  // wall-clock seconds of earlier runs of this simulation (before a restart)
 };
 
 // Wall-clock seconds since the first call.
@@ -71,7 +123,7 @@ void write_field_csv(const fs::path& path, const ConsolidationMixture& m, const 
 
 // gnuplot script for the figures; run when gnuplot is on the PATH.
 void write_plots(const fs::path& dir, const ConsolidationScenario& s) {
-  std::ofstream g(dir / "plots.gp");
+  std::ostringstream g;
   g << "set datafile separator ','\nset terminal pngcairo size 1000,700 font ',11'\n"
     << "set output 'profiles.png'\nset title 'Excess pore pressure on the centreline: SPH (points) vs Biot (lines)'\n"
     << "set xlabel 'excess pore pressure [kPa]'\nset ylabel 'depth [m]'\nset yrange [*:*] reverse\nset key outside\n"
@@ -98,7 +150,12 @@ void write_plots(const fs::path& dir, const ConsolidationScenario& s) {
     g << "set output 'field_" << time_tag(t) << ".png'\nset title 'Excess pore pressure [Pa] at t = " << t
       << " s'\nplot 'field_" << time_tag(t) << ".csv' using 1:2:3 skip 1 with points pt 5 ps 1.2 palette\n";
   }
+  write_file_atomically(dir / "plots.gp", g.str());
 }
+
+// The scenario's fingerprint for checkpoints: every key that can change the results.
+std::uint64_t scenario_hash(const ConsolidationScenario& s) { return fnv1a64(results_fingerprint_text(s)); }
+
 
 int run(const Options& opt) {
   // ---- scenario --------------------------------------------------------------------------
@@ -107,35 +164,42 @@ int run(const Options& opt) {
   if (opt.spacing > 0) s.geometry.spacing = opt.spacing;
   if (opt.end_time > 0) s.numerics.end_time = opt.end_time;
   if (opt.threads >= 0) s.numerics.threads = opt.threads;
+  if (opt.checkpoint_interval >= 0) s.output.checkpoint_interval = opt.checkpoint_interval;
   // Keep only the output times the shortened run reaches.
   std::vector<double> times;
   for (double t : s.output.profile_times)
     if (t <= s.numerics.end_time + 1e-12) times.push_back(t);
   s.output.profile_times = times;
-  validate(s);
+  // Checks after the overrides, and against the stability limit: point into the file where it
+  // sets the key.
+  auto located = [&](const ScenarioError& e) {
+    const std::string where =
+        opt.scenario.empty() ? std::string("built-in scenario") : scenario_key_location(opt.scenario, e.key());
+    return ScenarioError(where + ": " + e.what(), e.key());
+  };
+  try {
+    validate(s);
+  } catch (const ScenarioError& e) {
+    throw located(e);
+  }
   if (s.numerics.threads > 0) set_threads(s.numerics.threads);
-  const fs::path out = s.output.directory;
-  fs::create_directories(out);
-  write_file_atomically(out / "scenario.toml", to_toml(s));
 
   // ---- particles and stepping policy ----------------------------------------------------
   ConsolidationMixture m = make_consolidation_mixture(s);
   // The time step: adaptive from the coupled wave speed (and viscosity, drag), or the fixed
   // one requested, which must not exceed the stability limit.
-  ConsolidationStep step = make_consolidation_step(s, 1.0);  // provisional, to evaluate limits
-  const TimeStepChoice limit = step.time_step(m);
-  double dt = limit.dt;
-  if (s.numerics.time_step > 0) {
-    if (s.numerics.time_step > limit.dt) {
-      std::ostringstream msg;
-      msg << "numerics.time_step = " << s.numerics.time_step << " s exceeds the stability limit " << limit.dt
-          << " s set by the " << limit.binding << " (cfl = " << s.numerics.cfl << ")";
-      throw ScenarioError(msg.str(), "numerics.time_step");
-    }
-    dt = s.numerics.time_step;
+  TimeStepChoice limit;
+  try {
+    limit = consolidation_time_step(s, m);
+  } catch (const ScenarioError& e) {
+    throw located(e);
   }
-  step = make_consolidation_step(s, dt);
+  const double dt = limit.dt;
+  ConsolidationStep step = make_consolidation_step(s, dt);
   Plate<2>& plate = consolidation_plate(step);
+  const fs::path out = s.output.directory;
+  fs::create_directories(out);
+  write_file_atomically(out / "scenario.toml", to_toml(s));
 
   const double kf = s.water_bulk_modulus();
   const verification::Biot1D biot(s.geometry.height, s.constrained_modulus(), kf, s.soil.porosity, s.soil.conductivity,
@@ -143,20 +207,13 @@ int run(const Options& opt) {
   verification::LoadHistory load;
   load.add(0.0, 0.0);
 
-  std::printf("sphmix consolidation: %zu soil + %zu water particles, dd = %g m, h = %g m, %d thread(s)\n",
-              m.soil.owned_size(), m.water.owned_size(), s.geometry.spacing, s.smoothing_length(), max_threads());
-  std::printf("  K_f = %.4g Pa, M = %.4g Pa, K_f/(n M) = %.3g; Biot: p0 = %.4g Pa, c_v = %.4g m^2/s\n", kf,
-              s.constrained_modulus(), s.stiffness_ratio(), biot.loading_efficiency() * s.load.stress,
-              biot.consolidation_coefficient());
-  std::printf("  dt = %.4g s (%s), servo gain alpha_cs = %.4g, output in %s\n", dt, limit.binding.c_str(),
-              plate.options().servo_gain, out.string().c_str());
-
   // ---- outputs ---------------------------------------------------------------------------
   CsvWriter profiles(out / "profiles.csv",
                          {"time_s", "depth_m", "p_excess_pa", "p_reference_pa", "p_terzaghi_pa", "plate_stress_pa"});
   CsvWriter history(out / "history.csv", {"time_s", "plate_stress_pa", "settlement_m", "outflow_m2", "dt_s",
                                                "target_stress_pa", "settlement_reference_m", "pore_volume_change_m2"});
   PvdSeries pvd(out / "consolidation.pvd");
+  // Reference quantities of the initial state (recomputed identically on a restart).
   double water_mass0 = 0;
   for (double mw : m.water.get<field::Mass>()) water_mass0 += mw;
   double pore_volume0 = 0;
@@ -169,6 +226,104 @@ int run(const Options& opt) {
     return v;
   };
   auto outflow = [&] { return (water_mass0 - plate.water_mass_inside(m)) / s.water.density; };
+  // Settlement of the layer's top: the plate's travel after closing the initial gap.
+  auto settlement = [&] { return plate.displacement() - s.load.plate_gap; };
+
+  // ---- checkpoints -----------------------------------------------------------------------
+  LoopState ls;
+  const std::uint64_t hash = scenario_hash(s);
+  auto write_checkpoint = [&](const fs::path& path) {
+    CheckpointWriter w(mixture_checkpoint_header(m, hash));
+    w.put_text("scenario.fingerprint", results_fingerprint_text(s));
+    w.put("run.dt", dt);
+    save_mixture(w, m);
+    save_plate<2, double>(w, "plate", plate.state());
+    save_load_history(w, "biot.load", load);
+    w.put_text("csv.profiles", profiles.rows_text());
+    w.put_text("csv.history", history.rows_text());
+    std::vector<double> pvd_times;
+    std::string pvd_parts, pvd_files;
+    for (const auto& e : pvd.entries()) {
+      pvd_times.push_back(e.time);
+      pvd_parts += e.part + "\n";
+      pvd_files += e.file + "\n";
+    }
+    w.put_array("pvd.times", pvd_times);
+    w.put_text("pvd.parts", pvd_parts);
+    w.put_text("pvd.files", pvd_files);
+    w.put("loop.steps", static_cast<std::int64_t>(ls.steps));
+    w.put("loop.next_profile", ls.next_profile);
+    w.put("loop.next_vtu", ls.next_vtu);
+    w.put("loop.next_history", ls.next_history);
+    w.put("loop.rise_time", ls.rise_time);
+    w.put("loop.worst_late", ls.worst_late);
+    w.put("loop.worst_late_time", ls.worst_late_time);
+    w.put_array("loop.worst_by_time", ls.worst_by_time);
+    w.put("loop.vtu_count", ls.vtu_count);
+    w.put("loop.wall", ls.wall + wall_seconds());
+    w.write(path);
+  };
+  auto read_checkpoint = [&](const fs::path& path) {
+    CheckpointReader::Expect expect = mixture_checkpoint_expect<ConsolidationMixture>(hash);
+    expect.check_scenario_hash = false;  // compared below, naming the key that differs
+    const CheckpointReader r = CheckpointReader::open(path, expect);
+    if (r.header().scenario_hash != hash) {
+      const std::string diff = r.has("scenario.fingerprint")
+                                   ? fingerprint_difference(r.text("scenario.fingerprint"), results_fingerprint_text(s))
+                                   : std::string();
+      r.fail("written for a different scenario (scenario hash differs" + (diff.empty() ? "" : ": " + diff) + ")");
+    }
+    if (r.get<double>("run.dt") != dt) {
+      r.fail("written with dt = " + detail::scenario::format_number(r.get<double>("run.dt")) + " s, this run's is " +
+             detail::scenario::format_number(dt) + " s");
+    }
+    // Everything is read and checked before the state is replaced.
+    Plate<2>::State plate_state = load_plate<2, double>(r, "plate");
+    verification::LoadHistory restored_load = load_load_history(r, "biot.load");
+    const std::vector<double> pvd_times = r.get_array<double>("pvd.times");
+    auto split = [&](const std::string& name) {
+      std::vector<std::string> v;
+      std::istringstream in(r.text(name));
+      for (std::string line; std::getline(in, line);) v.push_back(line);
+      if (v.size() != pvd_times.size()) r.fail("section '" + name + "' does not match 'pvd.times'");
+      return v;
+    };
+    const std::vector<std::string> parts = split("pvd.parts");
+    const std::vector<std::string> files = split("pvd.files");
+    LoopState st;
+    st.steps = static_cast<long>(r.get<std::int64_t>("loop.steps"));
+    st.next_profile = r.get<std::uint64_t>("loop.next_profile");
+    st.next_vtu = r.get<double>("loop.next_vtu");
+    st.next_history = r.get<double>("loop.next_history");
+    st.rise_time = r.get<double>("loop.rise_time");
+    st.worst_late = r.get<double>("loop.worst_late");
+    st.worst_late_time = r.get<double>("loop.worst_late_time");
+    st.worst_by_time = r.get_array<double>("loop.worst_by_time");
+    st.vtu_count = r.get<std::uint64_t>("loop.vtu_count");
+    st.wall = r.get<double>("loop.wall");
+    if (st.next_profile > s.output.profile_times.size() || st.worst_by_time.size() % 2 != 0) {
+      r.fail("section 'loop.next_profile' or 'loop.worst_by_time' does not fit the scenario's profile times");
+    }
+    try {
+      profiles.restore_rows(r.text("csv.profiles"));
+      history.restore_rows(r.text("csv.history"));
+    } catch (const std::invalid_argument& e) {
+      r.fail(e.what());
+    }
+    load_mixture(r, m);
+    plate.set_state(std::move(plate_state));
+    load = std::move(restored_load);
+    for (std::size_t k = 0; k < pvd_times.size(); ++k) pvd.add_entry(pvd_times[k], files[k], parts[k]);
+    ls = st;
+  };
+
+  std::printf("sphmix consolidation: %zu soil + %zu water particles, dd = %g m, h = %g m, %d thread(s)\n",
+              m.soil.owned_size(), m.water.owned_size(), s.geometry.spacing, s.smoothing_length(), max_threads());
+  std::printf("  K_f = %.4g Pa, M = %.4g Pa, K_f/(n M) = %.3g; Biot: p0 = %.4g Pa, c_v = %.4g m^2/s\n", kf,
+              s.constrained_modulus(), s.stiffness_ratio(), biot.loading_efficiency() * s.load.stress,
+              biot.consolidation_coefficient());
+  std::printf("  dt = %.4g s (%s), servo gain alpha_cs = %.4g, output in %s\n", dt, limit.binding.c_str(),
+              plate.options().servo_gain, out.string().c_str());
 
   const index_t ndepth = static_cast<index_t>(std::lround(s.geometry.height / s.output.profile_spacing)) + 1;
   std::vector<double> depths(ndepth);
@@ -180,8 +335,6 @@ int run(const Options& opt) {
   const verification::Biot1D terzaghi(s.geometry.height, s.constrained_modulus(), std::numeric_limits<double>::infinity(),
                                       s.soil.porosity, s.soil.conductivity, s.water.density * 9.81);
 
-  double worst_late = 0, worst_late_time = 0;  // max |p − p_ref|/σ for t ≥ 0.5 s
-  std::vector<std::pair<double, double>> worst_by_time;
   auto write_profile = [&](double t) {
     step.evaluate(m);  // fresh halo, cells and pressures at the current state
     const std::vector<double> p = probe_water_pressure(m, probes);
@@ -194,103 +347,200 @@ int run(const Options& opt) {
       worst = std::max(worst, std::abs(pe - ref[k]) / s.load.stress);
     }
     profiles.write();
-    worst_by_time.emplace_back(t, worst);
-    if (t >= 0.5 - 1e-12 && worst > worst_late) {
-      worst_late = worst;
-      worst_late_time = t;
+    ls.worst_by_time.insert(ls.worst_by_time.end(), {t, worst});
+    if (t >= 0.5 - 1e-12 && worst > ls.worst_late) {
+      ls.worst_late = worst;
+      ls.worst_late_time = t;
     }
     write_field_csv(out / ("field_" + time_tag(t) + ".csv"), m, s);
   };
-  int vtu_count = 0;
-  auto write_snapshot = [&](double t) {
-    if (!opt.vtu) return;
-    const std::string tag = std::to_string(vtu_count++);
+  auto write_water_vtu = [&](const fs::path& path) {
     std::vector<double> pe(m.water.owned_size());
     for (index_t a = 0; a < m.water.owned_size(); ++a)
       pe[a] = m.water.get<field::Pressure>(a) - hydrostatic(s, m.water.get<field::Position>(a)[1]);
+    write_vtu(path, m.water, {{"excess_pore_pressure", pe}});
+  };
+  auto write_snapshot = [&](double t) {
+    if (!opt.vtu) return;
+    const std::string tag = std::to_string(ls.vtu_count++);
     write_vtu(out / ("soil_" + tag + ".vtu"), m.soil);
-    write_vtu(out / ("water_" + tag + ".vtu"), m.water, {{"excess_pore_pressure", pe}});
+    write_water_vtu(out / ("water_" + tag + ".vtu"));
     pvd.add_entry(t, "soil_" + tag + ".vtu", "soil");
     pvd.add(t, "water_" + tag + ".vtu", "water");
   };
 
-  // ---- time loop ---------------------------------------------------------------------------
-  std::size_t next_profile = 0;
-  double next_vtu = 0, next_history = 0, next_progress = wall_seconds() + 2.0;
-  long steps = 0;
-  double rise_time = -1;  // first time the plate stress is within 1 % of the target and stays
+  // ---- start or restart ------------------------------------------------------------------
   const double t_end = s.numerics.end_time;
   const double eps = 1e-9 * dt;
-  write_snapshot(0.0);
-  next_vtu = s.output.vtu_interval;
+  if (!opt.restart.empty()) {
+    read_checkpoint(opt.restart);
+    if (!pvd.entries().empty()) pvd.write();
+    std::printf("  restarted from %s at t = %.9g s, step %ld\n", opt.restart.c_str(), m.time, ls.steps);
+  } else {
+    write_snapshot(0.0);
+    ls.next_vtu = s.output.vtu_interval;
+  }
+  const double ckpt_interval = s.output.checkpoint_interval;
+  double next_checkpoint =
+      ckpt_interval > 0 ? (std::floor(m.time / ckpt_interval + 1e-9) + 1.0) * ckpt_interval : 0.0;
+  const fs::path checkpoint_path = out / "checkpoint.ckpt";
+
+  // Blow-up detection: every field finite, every particle within the domain enlarged by the
+  // kernel support, and the stability limit above half the step in use (the run steps with a
+  // fixed Δt, so a limit below half of it means the step is twice beyond stability).
+  HealthCriteria<2> health;
+  health.lo = Vec<2, double>(0.0, 0.0);
+  health.hi = Vec<2, double>(s.geometry.width, s.geometry.height + s.load.plate_gap);
+  health.margin = m.kernel.support_radius();
+  health.initial_dt = dt;
+  health.min_dt_fraction = 0.5;
+  // The last state that passed the check (the one before the current step), so that what a
+  // blow-up writes is really healthy. Copies of the owned particles and the plate; the pair
+  // lists are not kept (a restart from it searches afresh).
+  ConsolidationMixture::SearchRecord no_record;
+  decltype(m.soil) good_soil;
+  decltype(m.water) good_water;
+  double good_time = 0;
+  Plate<2>::State good_plate;
+  auto keep_good = [&] {
+    good_soil = m.soil;
+    good_water = m.water;
+    good_time = m.time;
+    good_plate = plate.state();
+  };
+  auto fail_with_last_good = [&](const std::string& what) {
+    m.soil = good_soil;
+    m.water = good_water;
+    m.soil.clear_halo();
+    m.water.clear_halo();
+    m.time = good_time;
+    plate.set_state(good_plate);
+    m.soil_search = no_record;
+    m.water_search = no_record;
+    history.write();
+    const fs::path ckpt = out / "last_good.ckpt";
+    write_checkpoint(ckpt);
+    std::string vtus = "no VTU";
+    try {
+      step.evaluate(m);  // pressures of the good state itself, for the VTU
+      write_vtu(out / "last_good_soil.vtu", m.soil);
+      write_water_vtu(out / "last_good_water.vtu");
+      vtus = (out / "last_good_soil.vtu").string() + ", " + (out / "last_good_water.vtu").string();
+    } catch (const std::exception& e) {
+      vtus = std::string("no VTU (") + e.what() + ")";
+    }
+    std::fprintf(stderr,
+                 "consolidation: run failed: %s\n  last good state (t = %.9g s, step %ld) written to %s and %s\n",
+                 what.c_str(), good_time, ls.steps - 1, ckpt.string().c_str(), vtus.c_str());
+    return kRunFailed;
+  };
+
+  // ---- time loop ---------------------------------------------------------------------------
+  install_signal_handlers();
+  double next_progress = wall_seconds() + 2.0;
   while (m.time < t_end - eps) {
     // Land exactly on the next output time.
     double target_t = t_end;
-    if (next_profile < s.output.profile_times.size()) target_t = std::min(target_t, s.output.profile_times[next_profile]);
+    if (ls.next_profile < s.output.profile_times.size())
+      target_t = std::min(target_t, s.output.profile_times[ls.next_profile]);
     const double h = std::min(dt, target_t - m.time);
-    step.step(m, h);
-    ++steps;
+    keep_good();
+    try {
+      step.step(m, h);
+    } catch (const std::exception& e) {
+      ++ls.steps;
+      std::ostringstream msg;
+      msg.precision(10);
+      msg << "step " << ls.steps << " from t = " << good_time << " s threw: " << e.what();
+      return fail_with_last_good(msg.str());
+    }
+    ++ls.steps;
+    if (opt.poison_at_step > 0 && ls.steps == opt.poison_at_step && m.water.owned_size() > 7)
+      m.water.get<field::Density>(7) = std::numeric_limits<double>::quiet_NaN();
+    if (const auto problem = check_health(m, health, ls.steps, step.time_step(m).dt)) {
+      return fail_with_last_good("blow-up " + problem->message());
+    }
+    if (!std::isfinite(plate.measured_stress())) {
+      std::ostringstream msg;
+      msg.precision(10);
+      msg << "blow-up at t = " << m.time << " s (step " << ls.steps << "): plate stress = " << plate.measured_stress()
+          << " is not finite";
+      return fail_with_last_good(msg.str());
+    }
     load.add(m.time, plate.measured_stress());
     const double target = s.load.stress * (s.load.ramp_time > 0 ? std::min(1.0, m.time / s.load.ramp_time) : 1.0);
     const bool within = std::abs(plate.measured_stress() - target) <= 0.01 * s.load.stress;
-    if (!within) rise_time = -1;
-    if (within && rise_time < 0) rise_time = m.time;
-    if (!std::isfinite(plate.measured_stress()) || !std::isfinite(m.soil.get<field::Position>(0)[1])) {
-      std::ostringstream msg;
-      msg << "the run blew up at t = " << m.time << " s (step " << steps << "): non-finite plate stress or position";
-      throw std::runtime_error(msg.str());
-    }
-    if (m.time >= next_history - eps) {
-      history.add_row({m.time, plate.measured_stress(), plate.displacement(), outflow(), h, target,
+    if (!within) ls.rise_time = -1;
+    if (within && ls.rise_time < 0) ls.rise_time = m.time;
+    if (m.time >= ls.next_history - eps) {
+      history.add_row({m.time, plate.measured_stress(), settlement(), outflow(), h, target,
                        biot.settlement(load, m.time), pore_volume0 - pore_volume()});
-      next_history += s.output.history_interval;
+      ls.next_history += s.output.history_interval;
     }
-    if (next_profile < s.output.profile_times.size() && m.time >= s.output.profile_times[next_profile] - eps) {
+    if (ls.next_profile < s.output.profile_times.size() && m.time >= s.output.profile_times[ls.next_profile] - eps) {
       write_profile(m.time);
       history.write();
-      ++next_profile;
+      ++ls.next_profile;
     }
-    if (m.time >= next_vtu - eps) {
+    if (m.time >= ls.next_vtu - eps) {
       step.evaluate(m);
       write_snapshot(m.time);
-      next_vtu += s.output.vtu_interval;
+      ls.next_vtu += s.output.vtu_interval;
+    }
+    if (ckpt_interval > 0 && m.time >= next_checkpoint - eps && m.time < t_end - eps) {
+      write_checkpoint(checkpoint_path);
+      next_checkpoint += ckpt_interval;
+    }
+    if (opt.raise_signal_at_step > 0 && ls.steps == opt.raise_signal_at_step) std::raise(SIGTERM);
+    if (const int sig = g_signal.load(); sig != 0) {
+      history.write();
+      write_checkpoint(checkpoint_path);
+      std::fprintf(stderr,
+                   "consolidation: interrupted by %s at t = %.9g s (step %ld): checkpoint written to %s; continue "
+                   "with --restart %s\n",
+                   sig == SIGINT ? "SIGINT" : "SIGTERM", m.time, ls.steps, checkpoint_path.string().c_str(),
+                   checkpoint_path.string().c_str());
+      return kInterrupted;
     }
     if (!opt.quiet && wall_seconds() >= next_progress) {
       const double w = wall_seconds();
-      std::printf("  step %7ld  t = %8.4f s  dt = %.3e s (%s)  plate %8.1f Pa  wall %6.1f s  ETA %6.1f s\n", steps,
+      std::printf("  step %7ld  t = %8.4f s  dt = %.3e s (%s)  plate %8.1f Pa  wall %6.1f s  ETA %6.1f s\n", ls.steps,
                   m.time, h, limit.binding.c_str(), plate.measured_stress(), w, w / m.time * (t_end - m.time));
       std::fflush(stdout);
       next_progress = w + 2.0;
     }
   }
   history.write();
-  const double wall = wall_seconds();
+  const double wall = ls.wall + wall_seconds();
 
   // ---- summary -------------------------------------------------------------------------------
-  const double settle = plate.displacement();
+  const double settle = settlement();
   const double settle_ref = biot.settlement(load, m.time);
   const double vol = settle * s.geometry.width;
   const double q = outflow();
   const double dpore = pore_volume0 - pore_volume();
-  std::printf("\nsummary (t = %g s, %ld steps, %.2f s wall, %.3g us per step per particle)\n", m.time, steps, wall,
-              1e6 * wall / double(steps) / double(m.soil.owned_size() + m.water.owned_size()));
-  for (const auto& [t, w] : worst_by_time)
-    std::printf("  t = %6.3f s: max |p - p_Biot| on the centreline = %6.2f %% of the load\n", t, 100 * w);
-  std::printf("  worst for t >= 0.5 s: %.2f %% of the load (at t = %g s)\n", 100 * worst_late, worst_late_time);
+  std::printf("\nsummary (t = %g s, %ld steps, %.2f s wall, %.3g us per step per particle)\n", m.time, ls.steps, wall,
+              1e6 * wall / double(ls.steps) / double(m.soil.owned_size() + m.water.owned_size()));
+  for (std::size_t k = 0; k + 1 < ls.worst_by_time.size(); k += 2)
+    std::printf("  t = %6.3f s: max |p - p_Biot| on the centreline = %6.2f %% of the load\n", ls.worst_by_time[k],
+                100 * ls.worst_by_time[k + 1]);
+  std::printf("  worst for t >= 0.5 s: %.2f %% of the load (at t = %g s)\n", 100 * ls.worst_late, ls.worst_late_time);
   std::printf("  settlement %.4e m, Biot for the applied load %.4e m: error %.2f %%\n", settle, settle_ref,
               100 * (settle - settle_ref) / settle_ref);
   std::printf("  outflow %.4e m^2/m, settlement x width %.4e m^2/m (ratio %.4f), pore volume change %.4e (ratio %.4f)\n",
               q, vol, q / vol, dpore, q / dpore);
   std::printf("  plate stress %.1f Pa (target %.1f Pa); within 1 %% of the target from t = %s\n",
-              plate.measured_stress(), s.load.stress, rise_time >= 0 ? std::to_string(rise_time).c_str() : "never");
+              plate.measured_stress(), s.load.stress,
+              ls.rise_time >= 0 ? std::to_string(ls.rise_time).c_str() : "never");
   std::printf("  max plate penetration %.3g of d0 (allowed by the penetration factor: %.3g)\n",
               plate.max_penetration_ratio(), s.load.penetration_factor);
   {
     std::ostringstream sum;
-    sum << "time_s = " << m.time << "\nsteps = " << steps << "\nwall_s = " << wall << "\nworst_pressure_error_late = "
-        << worst_late << "\nsettlement_m = " << settle << "\nsettlement_reference_m = " << settle_ref
-        << "\noutflow_m2 = " << q << "\nsettlement_volume_m2 = " << vol << "\npore_volume_change_m2 = " << dpore
-        << "\nplate_rise_time_s = " << rise_time << "\nthreads = " << max_threads() << "\n";
+    sum << "time_s = " << m.time << "\nsteps = " << ls.steps << "\nwall_s = " << wall
+        << "\nworst_pressure_error_late = " << ls.worst_late << "\nsettlement_m = " << settle
+        << "\nsettlement_reference_m = " << settle_ref << "\noutflow_m2 = " << q << "\nsettlement_volume_m2 = " << vol
+        << "\npore_volume_change_m2 = " << dpore << "\nplate_rise_time_s = " << ls.rise_time
+        << "\nthreads = " << max_threads() << "\n";
     write_file_atomically(out / "summary.txt", sum.str());
   }
 
@@ -300,9 +550,9 @@ int run(const Options& opt) {
     if (std::system(cmd.c_str()) != 0) std::printf("  (gnuplot not available or failed: no PNG figures)\n");
     else std::printf("  figures: profiles.png, history.png, field_*.png\n");
   }
-  if (opt.check_pressure > 0 && worst_late > opt.check_pressure) {
+  if (opt.check_pressure > 0 && ls.worst_late > opt.check_pressure) {
     std::fprintf(stderr, "consolidation: pore pressure error %.2f %% of the load exceeds the bound %.2f %%\n",
-                 100 * worst_late, 100 * opt.check_pressure);
+                 100 * ls.worst_late, 100 * opt.check_pressure);
     return kRunFailed;
   }
   return 0;
@@ -327,6 +577,17 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", opt.quiet, "No progress lines");
   app.add_option("--check-pressure-error", opt.check_pressure,
                  "Exit with status 3 if max |p - p_Biot| for t >= 0.5 s exceeds this fraction of the load");
+  app.add_option("--checkpoint-interval", opt.checkpoint_interval,
+                 "Simulated seconds between checkpoints (OUTPUT/checkpoint.ckpt), 0 = none "
+                 "(overrides output.checkpoint_interval)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--restart", opt.restart,
+                 "Continue from this checkpoint (same scenario and overrides; results are bit-identical to an "
+                 "uninterrupted run)")
+      ->check(CLI::ExistingFile);
+  // Test hooks (hidden): exercise the signal and blow-up paths deterministically.
+  app.add_option("--raise-signal-at-step", opt.raise_signal_at_step, "Raise SIGTERM after this step")->group("");
+  app.add_option("--poison-at-step", opt.poison_at_step, "Make one water density NaN after this step")->group("");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -337,6 +598,9 @@ int main(int argc, char** argv) {
     return run(opt);
   } catch (const ScenarioError& e) {
     std::fprintf(stderr, "consolidation: bad input: %s\n", e.what());
+    return kBadInput;
+  } catch (const CheckpointError& e) {
+    std::fprintf(stderr, "consolidation: bad checkpoint: %s\n", e.what());
     return kBadInput;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "consolidation: run failed: %s\n", e.what());

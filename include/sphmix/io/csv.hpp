@@ -11,6 +11,7 @@
 #include <sphmix/io/atomic_file.hpp>
 #include <sphmix/io/format.hpp>
 
+#include <algorithm>
 #include <cstddef>
 #include <filesystem>
 #include <initializer_list>
@@ -91,6 +92,34 @@ class CsvWriter {
   void append(std::span<const double> values) {
     add_row(values);
     write();
+  }
+
+  /// The rows as text, without the header: what a checkpoint keeps so that a restarted run
+  /// rewrites the same table (restore_rows puts it back).
+  [[nodiscard]] const std::string& rows_text() const noexcept { return body_; }
+
+  /// Replaces the rows by `text`, as rows_text() returned it. Throws std::invalid_argument
+  /// unless every line ends with a line break and has one value per column.
+  void restore_rows(std::string text) {
+    std::size_t rows = 0;
+    std::size_t begin = 0;
+    while (begin < text.size()) {
+      const std::size_t end = text.find('\n', begin);
+      if (end == std::string::npos) {
+        throw std::invalid_argument("sphmix: CsvWriter '" + path_.string() + "': restored rows do not end with a line break");
+      }
+      const auto fields = 1 + static_cast<std::size_t>(std::count(text.begin() + static_cast<std::ptrdiff_t>(begin),
+                                                                  text.begin() + static_cast<std::ptrdiff_t>(end), ','));
+      if (fields != columns_.size()) {
+        throw std::invalid_argument("sphmix: CsvWriter '" + path_.string() + "': restored row " + std::to_string(rows + 1) +
+                                    " has " + std::to_string(fields) + " values for " +
+                                    std::to_string(columns_.size()) + " columns");
+      }
+      ++rows;
+      begin = end + 1;
+    }
+    body_ = std::move(text);
+    rows_ = rows;
   }
 
   /// The whole table as it would be written.

@@ -79,6 +79,7 @@ struct ConsolidationScenario {
     double ramp_time = 0.0;            ///< load.ramp_time: target ramps 0 → σ over this [s]; 0 = step
     double penetration_factor = 0.01;  ///< load.penetration_factor: ς ∈ [0, 1)
     double friction = 0.0;             ///< load.friction: plate–soil Coulomb coefficient ξ
+    double plate_gap = 0.0;            ///< load.plate_gap: initial gap above the layer [m], in [0, Δd/2)
     bool operator==(const Load&) const = default;
   };
   struct Walls {
@@ -102,6 +103,7 @@ struct ConsolidationScenario {
     double profile_spacing = 0.5;   ///< output.profile_spacing: sampling interval along depth [m]
     double vtu_interval = 0.5;      ///< output.vtu_interval: time between VTU snapshots [s]
     double history_interval = 0.01; ///< output.history_interval: time between history rows [s]
+    double checkpoint_interval = 0.0;  ///< output.checkpoint_interval: simulated time between checkpoints [s]; 0 = none
     bool operator==(const Output&) const = default;
   };
 
@@ -222,6 +224,7 @@ void for_each_field(S& s, F&& f) {
   f("load", "ramp_time", s.load.ramp_time, "target ramps linearly from 0 over this time [s]; 0 = step");
   f("load", "penetration_factor", s.load.penetration_factor, "allowed penetration fraction, in [0, 1)");
   f("load", "friction", s.load.friction, "plate-soil Coulomb friction coefficient, >= 0");
+  f("load", "plate_gap", s.load.plate_gap, "initial gap between the layer and the plate [m], in [0, spacing/2)");
   f("walls", "slip", s.walls.slip, "\"free\" (free-slip, 1-D oedometric) or \"none\" (no-slip)");
   f("numerics", "cfl", s.numerics.cfl, "Courant number on the coupled fast wave, in (0, 0.5]");
   f("numerics", "end_time", s.numerics.end_time, "simulated time [s], > 0");
@@ -236,6 +239,7 @@ void for_each_field(S& s, F&& f) {
   f("output", "profile_spacing", s.output.profile_spacing, "sampling interval of the profiles along depth [m], > 0");
   f("output", "vtu_interval", s.output.vtu_interval, "time between VTU snapshots [s], > 0");
   f("output", "history_interval", s.output.history_interval, "time between history rows [s], > 0");
+  f("output", "checkpoint_interval", s.output.checkpoint_interval, "simulated time between checkpoints [s], >= 0; 0 = none");
 }
 
 /// Shortest decimal text that reads back to the same double.
@@ -418,6 +422,21 @@ inline void validate(const ConsolidationScenario& s) {
   check_non_negative("load.ramp_time", s.load.ramp_time);
   check_range("load.penetration_factor", s.load.penetration_factor, false, 0.0, 1.0, true);
   check_non_negative("load.friction", s.load.friction);
+  {
+    // The servo moves the plate only while some soil lies within one spacing of it, and the
+    // top row's extent reaches geometry.height: a plate starting more than half a spacing
+    // above the layer never finds it, one starting inside the layer overlaps it.
+    const double g = s.load.plate_gap;
+    const double reach = 0.5 * s.geometry.spacing;
+    if (!(g >= 0.0 && g < reach)) {
+      throw ScenarioError("load.plate_gap = " + format_number(g) + " puts the plate at y = " +
+                              format_number(s.geometry.height + g) + ", outside the allowed range " +
+                              describe_range(false, 0.0, reach, true) + " (the plate must start at the layer's top y = " +
+                              format_number(s.geometry.height) + " or less than half a spacing above it; " +
+                              "geometry.spacing = " + format_number(s.geometry.spacing) + ")",
+                          "load.plate_gap");
+    }
+  }
   // [numerics]
   check_range("numerics.cfl", s.numerics.cfl, true, 0.0, 0.5, false);
   check_positive("numerics.end_time", s.numerics.end_time);
@@ -451,6 +470,7 @@ inline void validate(const ConsolidationScenario& s) {
   check_positive("output.profile_spacing", s.output.profile_spacing);
   check_positive("output.vtu_interval", s.output.vtu_interval);
   check_positive("output.history_interval", s.output.history_interval);
+  check_non_negative("output.checkpoint_interval", s.output.checkpoint_interval);
 }
 
 namespace detail::scenario {
@@ -618,6 +638,7 @@ inline ConsolidationScenario parse_consolidation_scenario(std::string_view text,
     std::string_view related;
     if (e.key() == "geometry.width" || e.key() == "geometry.height") related = "geometry.spacing";
     if (e.key() == "soil.lambda") related = "soil.shear_modulus";
+    if (e.key() == "load.plate_gap") related = "geometry.spacing";
     if (e.key().rfind("output.profile_times[", 0) == 0) related = "numerics.end_time";
     if (!n && !related.empty()) n = toml::at_path(root, related).node();
     const std::string where = n ? location(source_name, n->source()) : std::string(source_name);
@@ -636,13 +657,111 @@ inline ConsolidationScenario read_consolidation_scenario(const std::filesystem::
   return parse_consolidation_scenario(text.str(), file.string());
 }
 
+/// "file:line:column" of `key` (a `table.key` path) in scenario file `file`, or just the file
+/// name when the file does not set it or cannot be parsed: for messages about values checked
+/// after reading (against command-line overrides or the solver's stability limit).
+inline std::string scenario_key_location(const std::filesystem::path& file, std::string_view key) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+#if TOML_EXCEPTIONS
+  try {
+    const toml::table root = toml::parse(text.str(), file.string());
+    if (const toml::node* n = toml::at_path(root, key).node()) return detail::scenario::location(file.string(), n->source());
+  } catch (const toml::parse_error&) {
+  }
+#else
+  toml::parse_result res = toml::parse(text.str(), file.string());
+  if (res) {
+    if (const toml::node* n = toml::at_path(res.table(), key).node()) {
+      return detail::scenario::location(file.string(), n->source());
+    }
+  }
+#endif
+  return file.string();
+}
+
+namespace detail::scenario {
+
+template <class M>
+std::string toml_value(const M& member) {
+  if constexpr (std::is_same_v<M, double>) {
+    return toml_float(member);
+  } else if constexpr (std::is_same_v<M, int>) {
+    return std::to_string(member);
+  } else if constexpr (std::is_same_v<M, std::string>) {
+    return toml_string(member);
+  } else if constexpr (std::is_same_v<M, std::vector<double>>) {
+    std::string value = "[";
+    for (std::size_t i = 0; i < member.size(); ++i) value += (i ? ", " : "") + toml_float(member[i]);
+    return value + "]";
+  } else {
+    return toml_string(enum_name(member));
+  }
+}
+
+/// (table.key, value as TOML) of every field, in file order.
+inline std::vector<std::pair<std::string, std::string>> key_values(const ConsolidationScenario& s) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for_each_field(s, [&](std::string_view t, std::string_view k, const auto& member, std::string_view) {
+    out.emplace_back(std::string(t) + "." + std::string(k), toml_value(member));
+  });
+  return out;
+}
+
+}  // namespace detail::scenario
+
+/// Keys that cannot change a run's results: where it writes, how many threads compute
+/// (results do not depend on the thread count) and how often it checkpoints (a checkpoint
+/// does not perturb the run). A restart may change them.
+inline constexpr std::array<std::string_view, 3> result_neutral_keys{"output.directory", "numerics.threads",
+                                                                     "output.checkpoint_interval"};
+
+/// "table.key = value" lines of every key that can change the results (all but
+/// result_neutral_keys): the text a checkpoint's scenario fingerprint is taken of.
+inline std::string results_fingerprint_text(const ConsolidationScenario& s) {
+  std::string out;
+  for (const auto& [key, value] : detail::scenario::key_values(s)) {
+    if (std::find(result_neutral_keys.begin(), result_neutral_keys.end(), key) != result_neutral_keys.end()) continue;
+    out += key + " = " + value + "\n";
+  }
+  return out;
+}
+
+/// The first key whose value differs between fingerprint texts `was` and `now`, as
+/// "key = <was> in the checkpoint, <now> in this run", or "" when they are equal.
+inline std::string fingerprint_difference(std::string_view was, std::string_view now) {
+  auto lines = [](std::string_view text) {
+    std::vector<std::string_view> out;
+    while (!text.empty()) {
+      const std::size_t e = text.find('\n');
+      out.push_back(text.substr(0, e));
+      text = e == std::string_view::npos ? std::string_view() : text.substr(e + 1);
+    }
+    return out;
+  };
+  const auto a = lines(was);
+  const auto b = lines(now);
+  for (std::size_t k = 0; k < std::max(a.size(), b.size()); ++k) {
+    const std::string_view la = k < a.size() ? a[k] : std::string_view("(nothing)");
+    const std::string_view lb = k < b.size() ? b[k] : std::string_view("(nothing)");
+    if (la == lb) continue;
+    const std::size_t eq = la.find(" = ");
+    if (eq != std::string_view::npos && lb.substr(0, eq + 3) == la.substr(0, eq + 3)) {
+      return std::string(la.substr(0, eq)) + " = " + std::string(la.substr(eq + 3)) + " in the checkpoint, " +
+             std::string(lb.substr(eq + 3)) + " in this run";
+    }
+    return "'" + std::string(la) + "' in the checkpoint, '" + std::string(lb) + "' in this run";
+  }
+  return {};
+}
+
 /// The scenario as commented TOML; parse_consolidation_scenario(to_toml(s), ...) == s.
 inline std::string to_toml(const ConsolidationScenario& s) {
   using namespace detail::scenario;
   std::string out;
   std::string_view current;
   for_each_field(s, [&](std::string_view t, std::string_view k, const auto& member, std::string_view comment) {
-    using M = std::remove_cvref_t<decltype(member)>;
     if (t != current) {
       if (!current.empty()) out += "\n";
       for (const auto& ti : tables) {
@@ -651,21 +770,7 @@ inline std::string to_toml(const ConsolidationScenario& s) {
       out += "[" + std::string(t) + "]\n";
       current = t;
     }
-    std::string value;
-    if constexpr (std::is_same_v<M, double>) {
-      value = toml_float(member);
-    } else if constexpr (std::is_same_v<M, int>) {
-      value = std::to_string(member);
-    } else if constexpr (std::is_same_v<M, std::string>) {
-      value = toml_string(member);
-    } else if constexpr (std::is_same_v<M, std::vector<double>>) {
-      value = "[";
-      for (std::size_t i = 0; i < member.size(); ++i) value += (i ? ", " : "") + toml_float(member[i]);
-      value += "]";
-    } else {
-      value = toml_string(enum_name(member));
-    }
-    std::string line = std::string(k) + " = " + value;
+    std::string line = std::string(k) + " = " + toml_value(member);
     if (line.size() < 32) line.resize(32, ' ');
     out += line + "  # " + std::string(comment) + "\n";
   });

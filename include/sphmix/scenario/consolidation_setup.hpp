@@ -70,7 +70,7 @@ inline ConsolidationStep make_consolidation_step(const ConsolidationScenario& s,
                                   {Vec<2, double>(w, 0), Vec<2, double>(-1, 0)},
                                   {Vec<2, double>(0, 0), Vec<2, double>(0, 1)}};
   Plate<2>::Options top;
-  top.point = Vec<2, double>(0, h);
+  top.point = Vec<2, double>(0, h + s.load.plate_gap);
   top.normal = Vec<2, double>(0, -1);
   top.area = w;
   top.contact_distance = 0.5 * s.geometry.spacing;
@@ -94,6 +94,28 @@ inline ConsolidationStep make_consolidation_step(const ConsolidationScenario& s,
                          terms::DarcyDrag(s.numerics.drag), terms::Gravity{});
   step.cfl = s.numerics.cfl;
   return step;
+}
+
+/// The time step a run of `s` uses, and the limit that binds: the stepping policy's stability
+/// limit at the initial state `m` (the coupled-wave CFL limit, or a stricter one of a term), or
+/// the fixed numerics.time_step, which must not exceed that limit. Throws ScenarioError naming
+/// the key, the value and the allowed range (with the limit and what sets it) otherwise.
+inline TimeStepChoice consolidation_time_step(const ConsolidationScenario& s, const ConsolidationMixture& m) {
+  const ConsolidationStep probe = make_consolidation_step(s, 1.0);  // the gain does not enter the limit
+  TimeStepChoice limit = probe.time_step(m);
+  const double requested = s.numerics.time_step;
+  if (requested > 0) {
+    if (!(requested <= limit.dt)) {
+      using detail::scenario::format_number;
+      std::ostringstream msg;
+      msg << "numerics.time_step = " << format_number(requested) << " is outside the allowed range [0, "
+          << format_number(limit.dt) << "] (0 = adaptive; the upper end is the stability limit set by the "
+          << limit.binding << " with numerics.cfl = " << format_number(s.numerics.cfl) << ")";
+      throw ScenarioError(msg.str(), "numerics.time_step");
+    }
+    limit.dt = requested;  // `binding` still names the limit it was checked against
+  }
+  return limit;
 }
 
 /// The top plate of a consolidation step.

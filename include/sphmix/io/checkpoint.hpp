@@ -1,0 +1,588 @@
+#pragma once
+/// \file
+/// Checkpoints: the complete state of a mixture run in one binary file, written atomically,
+/// from which a fresh process continues bit for bit.
+///
+/// File layout (native byte order, which the header records; all integers unsigned):
+///
+///   offset  size  field
+///        0     8  magic "SPHMXCKP"
+///        8     4  format version (checkpoint_format_version)
+///       12     4  byte-order mark 0x01020304 as written by the writing machine
+///       16     4  dimension (2 or 3)
+///       20     4  scalar size in bytes (8 for double)
+///       24     8  scenario hash (the caller's fingerprint of its inputs)
+///       32     8  soil particle count (owned)
+///       40     8  water particle count (owned)
+///       48     8  number of sections
+///       56     8  payload size P in bytes
+///       64     P  sections, each: u32 name length, name, u64 data length, data
+///     64+P     8  checksum: FNV-1a 64 of bytes [0, 64+P)
+///
+/// A section is a named byte string: an array of numbers (each element's scalar components in
+/// Eigen's storage order, raw bits, so NaN payloads and signed zeros survive), a single number,
+/// or text. CheckpointReader checks, in this order, that the file is long enough for a header,
+/// the magic, the version, the byte order, the length against the payload size, the checksum,
+/// then the dimension, scalar size and scenario hash against what the caller expects; each
+/// failure throws CheckpointError naming the file and what is wrong.
+///
+/// save_mixture/load_mixture store the owned particles of both phases (every ParticleSet
+/// column), the time and the neighbour-search records. Restoring rebuilds the cached pair lists
+/// from the positions they were last searched at, exactly as the running simulation built them,
+/// so a restarted run refreshes the same lists in the same order and its round-off is the same
+/// as the uninterrupted run's (a fresh search at the restored positions would order and select
+/// pairs differently). This mirrors SteppingPolicyWith::evaluate's search protocol; the
+/// bit-for-bit restart test (tests/reliability) guards the two against drifting apart.
+
+#include <sphmix/boundary/plate.hpp>
+#include <sphmix/io/atomic_file.hpp>
+#include <sphmix/physics/mixture.hpp>
+#include <sphmix/verification/biot1d.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+namespace sphmix {
+
+/// A checkpoint that cannot be written or read, or does not belong to this run.
+class CheckpointError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+inline constexpr std::uint32_t checkpoint_format_version = 1;
+inline constexpr std::array<char, 8> checkpoint_magic{'S', 'P', 'H', 'M', 'X', 'C', 'K', 'P'};
+inline constexpr std::size_t checkpoint_header_size = 64;
+
+/// FNV-1a, 64 bit, over `bytes`, continuing from `h`: a fast non-cryptographic checksum that
+/// detects every single-byte change and, with overwhelming probability, truncation noise.
+inline std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t h = 14695981039346656037ULL) {
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+/// What a checkpoint says about itself; the reader compares dimension, scalar size and
+/// scenario hash with the expected values.
+struct CheckpointHeader {
+  std::uint32_t version = checkpoint_format_version;
+  std::uint32_t dimension = 0;
+  std::uint32_t scalar_size = 0;
+  std::uint64_t scenario_hash = 0;
+  std::uint64_t soil_count = 0;
+  std::uint64_t water_count = 0;
+  std::uint64_t sections = 0;
+  std::uint64_t payload_size = 0;
+};
+
+namespace detail::checkpoint {
+
+inline constexpr std::uint32_t byte_order_mark = 0x01020304U;
+
+template <class V>
+concept Arithmetic = std::is_arithmetic_v<V>;
+
+/// Eigen fixed-size matrices and vectors: stored as their coefficients.
+template <class V>
+concept FixedMatrix = requires(const V& v) {
+  typename V::Scalar;
+  { V::SizeAtCompileTime } -> std::convertible_to<int>;
+  v.data();
+} && (V::SizeAtCompileTime > 0) && std::is_arithmetic_v<typename V::Scalar>;
+
+template <class V>
+concept Storable = Arithmetic<V> || FixedMatrix<V>;
+
+template <Storable V>
+constexpr std::size_t element_bytes() {
+  if constexpr (Arithmetic<V>) {
+    return sizeof(V);
+  } else {
+    return sizeof(typename V::Scalar) * static_cast<std::size_t>(V::SizeAtCompileTime);
+  }
+}
+
+template <Storable V>
+void append_element(std::string& out, const V& v) {
+  if constexpr (Arithmetic<V>) {
+    out.append(reinterpret_cast<const char*>(&v), sizeof(V));
+  } else {
+    out.append(reinterpret_cast<const char*>(v.data()), element_bytes<V>());
+  }
+}
+
+template <Storable V>
+void read_element(const char* p, V& v) {
+  if constexpr (Arithmetic<V>) {
+    std::memcpy(&v, p, sizeof(V));
+  } else {
+    std::memcpy(v.data(), p, element_bytes<V>());
+  }
+}
+
+template <class U>
+void append_raw(std::string& out, U v) {
+  out.append(reinterpret_cast<const char*>(&v), sizeof(U));
+}
+
+template <class U>
+U read_raw(std::string_view bytes, std::size_t offset) {
+  U v;
+  std::memcpy(&v, bytes.data() + offset, sizeof(U));
+  return v;
+}
+
+inline std::string hex(std::uint64_t v) {
+  std::ostringstream os;
+  os << "0x" << std::hex << v;
+  return os.str();
+}
+
+}  // namespace detail::checkpoint
+
+/// Collects named sections and writes them as one checkpoint file.
+class CheckpointWriter {
+ public:
+  /// `header`'s dimension, scalar size, scenario hash and counts are written as given (the
+  /// version, section count and payload size are filled in).
+  explicit CheckpointWriter(CheckpointHeader header) : header_(header) {}
+
+  /// Adds a section of raw bytes. Throws std::logic_error if the name is already used.
+  void put_bytes(std::string_view name, std::string_view bytes) {
+    if (!names_.insert(std::string(name)).second) {
+      throw std::logic_error("sphmix: checkpoint section '" + std::string(name) + "' written twice");
+    }
+    detail::checkpoint::append_raw<std::uint32_t>(payload_, static_cast<std::uint32_t>(name.size()));
+    payload_.append(name);
+    detail::checkpoint::append_raw<std::uint64_t>(payload_, bytes.size());
+    payload_.append(bytes);
+    ++header_.sections;
+  }
+  void put_text(std::string_view name, std::string_view text) { put_bytes(name, text); }
+
+  /// One number.
+  template <detail::checkpoint::Storable V>
+  void put(std::string_view name, const V& value) {
+    std::string bytes;
+    detail::checkpoint::append_element(bytes, value);
+    put_bytes(name, bytes);
+  }
+
+  /// The first `count` elements of `values` (all of them by default).
+  template <detail::checkpoint::Storable V, class A>
+  void put_array(std::string_view name, const std::vector<V, A>& values, std::size_t count = std::size_t(-1)) {
+    count = std::min(count, values.size());
+    std::string bytes;
+    bytes.reserve(count * detail::checkpoint::element_bytes<V>());
+    for (std::size_t k = 0; k < count; ++k) detail::checkpoint::append_element(bytes, values[k]);
+    put_bytes(name, bytes);
+  }
+
+  /// The whole file: header, payload, checksum.
+  [[nodiscard]] std::string bytes() const {
+    using detail::checkpoint::append_raw;
+    std::string out;
+    out.reserve(checkpoint_header_size + payload_.size() + 8);
+    out.append(checkpoint_magic.data(), checkpoint_magic.size());
+    append_raw<std::uint32_t>(out, checkpoint_format_version);
+    append_raw<std::uint32_t>(out, detail::checkpoint::byte_order_mark);
+    append_raw<std::uint32_t>(out, header_.dimension);
+    append_raw<std::uint32_t>(out, header_.scalar_size);
+    append_raw<std::uint64_t>(out, header_.scenario_hash);
+    append_raw<std::uint64_t>(out, header_.soil_count);
+    append_raw<std::uint64_t>(out, header_.water_count);
+    append_raw<std::uint64_t>(out, header_.sections);
+    append_raw<std::uint64_t>(out, payload_.size());
+    out += payload_;
+    append_raw<std::uint64_t>(out, fnv1a64(out));
+    return out;
+  }
+
+  /// Writes the file atomically (temporary name, fsync, rename; see AtomicFile): a crash while
+  /// writing leaves the previous checkpoint in place.
+  void write(const std::filesystem::path& path) const { write_file_atomically(path, bytes()); }
+
+ private:
+  CheckpointHeader header_;
+  std::string payload_;
+  std::set<std::string> names_;
+};
+
+/// A checkpoint read and verified in full; sections are looked up by name.
+class CheckpointReader {
+ public:
+  /// What the caller requires of the file. A zero dimension or scalar size is not checked.
+  struct Expect {
+    std::uint32_t dimension = 0;
+    std::uint32_t scalar_size = 0;
+    std::uint64_t scenario_hash = 0;
+    bool check_scenario_hash = true;
+  };
+
+  /// Reads and verifies `path`. Throws CheckpointError "<path>: <what is wrong>".
+  static CheckpointReader open(const std::filesystem::path& path, const Expect& expect) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw CheckpointError(path.string() + ": cannot open the checkpoint file");
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (in.bad()) throw CheckpointError(path.string() + ": error reading the checkpoint file");
+    return CheckpointReader(std::move(bytes), path.string(), expect);
+  }
+
+  /// Verifies an in-memory checkpoint; `source` names it in messages.
+  CheckpointReader(std::string bytes, std::string source, const Expect& expect)
+      : bytes_(std::move(bytes)), source_(std::move(source)) {
+    verify(expect);
+    index_sections();
+  }
+
+  [[nodiscard]] const CheckpointHeader& header() const noexcept { return header_; }
+  [[nodiscard]] const std::string& source() const noexcept { return source_; }
+  [[nodiscard]] bool has(std::string_view name) const { return sections_.count(std::string(name)) != 0; }
+
+  /// The bytes of section `name`; throws CheckpointError if it is missing.
+  [[nodiscard]] std::string_view bytes(std::string_view name) const {
+    const auto it = sections_.find(std::string(name));
+    if (it == sections_.end()) fail("section '" + std::string(name) + "' is missing");
+    return it->second;
+  }
+  [[nodiscard]] std::string text(std::string_view name) const { return std::string(bytes(name)); }
+
+  /// One number; throws unless the section holds exactly one element of this type.
+  template <detail::checkpoint::Storable V>
+  [[nodiscard]] V get(std::string_view name) const {
+    const std::string_view b = bytes(name);
+    constexpr std::size_t size = detail::checkpoint::element_bytes<V>();
+    if (b.size() != size) {
+      fail("section '" + std::string(name) + "' has " + std::to_string(b.size()) + " bytes, expected " +
+           std::to_string(size));
+    }
+    V v;
+    detail::checkpoint::read_element(b.data(), v);
+    return v;
+  }
+
+  /// An array; throws unless the section's size is a multiple of the element size and, when
+  /// `count` is given, holds exactly `count` elements.
+  template <detail::checkpoint::Storable V>
+  [[nodiscard]] std::vector<V> get_array(std::string_view name, std::size_t count = std::size_t(-1)) const {
+    const std::string_view b = bytes(name);
+    constexpr std::size_t size = detail::checkpoint::element_bytes<V>();
+    if (b.size() % size != 0 || (count != std::size_t(-1) && b.size() != count * size)) {
+      fail("section '" + std::string(name) + "' has " + std::to_string(b.size()) + " bytes, expected " +
+           (count != std::size_t(-1) ? std::to_string(count) + " x " : std::string("a multiple of ")) +
+           std::to_string(size));
+    }
+    std::vector<V> out(b.size() / size);
+    for (std::size_t k = 0; k < out.size(); ++k) detail::checkpoint::read_element(b.data() + k * size, out[k]);
+    return out;
+  }
+
+  /// Throws CheckpointError "<source>: <what>".
+  [[noreturn]] void fail(const std::string& what) const { throw CheckpointError(source_ + ": " + what); }
+
+ private:
+  void verify(const Expect& expect) {
+    using detail::checkpoint::hex;
+    using detail::checkpoint::read_raw;
+    const std::string_view b = bytes_;
+    if (b.size() < checkpoint_header_size + 8) {
+      fail("truncated: " + std::to_string(b.size()) + " bytes, shorter than the " +
+           std::to_string(checkpoint_header_size + 8) + "-byte header and checksum");
+    }
+    if (!std::equal(checkpoint_magic.begin(), checkpoint_magic.end(), b.begin())) {
+      fail("not a sphmix checkpoint (the file does not start with \"SPHMXCKP\")");
+    }
+    header_.version = read_raw<std::uint32_t>(b, 8);
+    if (header_.version != checkpoint_format_version) {
+      fail("checkpoint format version " + std::to_string(header_.version) + ", this program reads version " +
+           std::to_string(checkpoint_format_version));
+    }
+    if (read_raw<std::uint32_t>(b, 12) != detail::checkpoint::byte_order_mark) {
+      fail("written on a machine of the other byte order");
+    }
+    header_.dimension = read_raw<std::uint32_t>(b, 16);
+    header_.scalar_size = read_raw<std::uint32_t>(b, 20);
+    header_.scenario_hash = read_raw<std::uint64_t>(b, 24);
+    header_.soil_count = read_raw<std::uint64_t>(b, 32);
+    header_.water_count = read_raw<std::uint64_t>(b, 40);
+    header_.sections = read_raw<std::uint64_t>(b, 48);
+    header_.payload_size = read_raw<std::uint64_t>(b, 56);
+    const std::uint64_t available = b.size() - checkpoint_header_size - 8;
+    if (header_.payload_size != available) {
+      const std::uint64_t p = header_.payload_size;
+      const std::uint64_t fixed = checkpoint_header_size + 8;
+      // A corrupted size could overflow header + payload + checksum: say so instead.
+      const std::string expected = p > std::uint64_t(-1) - fixed
+                                       ? "an impossible payload size " + std::to_string(p)
+                                       : std::to_string(p + fixed) + " bytes (" + std::to_string(p) + "-byte payload)";
+      fail(std::string(p > available ? "truncated" : "wrong length") + ": the file has " + std::to_string(b.size()) +
+           " bytes, its header announces " + expected);
+    }
+    const std::size_t end = checkpoint_header_size + static_cast<std::size_t>(header_.payload_size);
+    const std::uint64_t stored = read_raw<std::uint64_t>(b, end);
+    const std::uint64_t computed = fnv1a64(b.substr(0, end));
+    if (stored != computed) {
+      fail("checksum mismatch (stored " + hex(stored) + ", computed " + hex(computed) + "): the file is corrupted");
+    }
+    if (expect.dimension != 0 && header_.dimension != expect.dimension) {
+      fail("written for dimension " + std::to_string(header_.dimension) + ", this run has dimension " +
+           std::to_string(expect.dimension));
+    }
+    if (expect.scalar_size != 0 && header_.scalar_size != expect.scalar_size) {
+      fail("written with " + std::to_string(header_.scalar_size) + "-byte scalars, this run uses " +
+           std::to_string(expect.scalar_size) + "-byte scalars");
+    }
+    if (expect.check_scenario_hash && header_.scenario_hash != expect.scenario_hash) {
+      fail("written for a different scenario (scenario hash " + hex(header_.scenario_hash) + ", this run's is " +
+           hex(expect.scenario_hash) + ")");
+    }
+  }
+
+  void index_sections() {
+    using detail::checkpoint::read_raw;
+    const std::string_view b = bytes_;
+    const std::size_t end = checkpoint_header_size + static_cast<std::size_t>(header_.payload_size);
+    std::size_t at = checkpoint_header_size;
+    for (std::uint64_t k = 0; k < header_.sections; ++k) {
+      if (end - at < 4) fail("malformed: section " + std::to_string(k) + " runs past the payload");
+      const auto name_size = read_raw<std::uint32_t>(b, at);
+      at += 4;
+      if (end - at < std::uint64_t(name_size) + 8) fail("malformed: section " + std::to_string(k) + " runs past the payload");
+      std::string name(b.substr(at, name_size));
+      at += name_size;
+      const auto size = read_raw<std::uint64_t>(b, at);
+      at += 8;
+      if (end - at < size) fail("malformed: section '" + name + "' runs past the payload");
+      if (!sections_.emplace(name, b.substr(at, static_cast<std::size_t>(size))).second) {
+        fail("malformed: section '" + name + "' appears twice");
+      }
+      at += static_cast<std::size_t>(size);
+    }
+    if (at != end) fail("malformed: " + std::to_string(end - at) + " bytes after the last section");
+  }
+
+  std::string bytes_;
+  std::string source_;
+  CheckpointHeader header_;
+  std::map<std::string, std::string_view> sections_;
+};
+
+// ---- particle sets, mixtures, plates, load histories --------------------------------------
+
+/// Every column of the owned particles of `set`, as sections "<phase>.<field label>".
+template <class Set>
+void save_particles(CheckpointWriter& w, std::string_view phase, const Set& set) {
+  const std::size_t n = set.owned_size();
+  set.for_each_field([&](auto tag, const auto& column) {
+    w.put_array(std::string(phase) + "." + decltype(tag)::label, column, n);
+  });
+}
+
+/// Replaces the particles of `set` (halo dropped) by `count` owned particles read from the
+/// sections save_particles wrote. Every field of the set must be present with `count` values.
+template <class Set>
+void load_particles(const CheckpointReader& r, std::string_view phase, Set& set, std::size_t count) {
+  std::vector<std::string> labels;
+  set.for_each_field([&](auto tag, const auto&) { labels.emplace_back(decltype(tag)::label); });
+  // Verify every section before touching the set, so a bad file leaves it as it was.
+  std::size_t k = 0;
+  std::vector<std::string_view> data(labels.size());
+  set.for_each_field([&](auto, const auto& column) {
+    using V = typename std::remove_cvref_t<decltype(column)>::value_type;
+    const std::string name = std::string(phase) + "." + labels[k];
+    const std::string_view b = r.bytes(name);
+    if (b.size() != count * detail::checkpoint::element_bytes<V>()) {
+      r.fail("section '" + name + "' has " + std::to_string(b.size()) + " bytes, expected " + std::to_string(count) +
+             " particles x " + std::to_string(detail::checkpoint::element_bytes<V>()));
+    }
+    data[k++] = b;
+  });
+  set.clear_halo();
+  set.permute({});
+  set.reserve(count);
+  for (std::size_t i = 0; i < count; ++i) set.add(global_id_t(0), Set::vector_type::Zero());
+  k = 0;
+  set.for_each_column([&](auto& column) {
+    using V = typename std::remove_reference_t<decltype(column)>::value_type;
+    constexpr std::size_t size = detail::checkpoint::element_bytes<V>();
+    for (std::size_t i = 0; i < count; ++i) detail::checkpoint::read_element(data[k].data() + i * size, column[i]);
+    ++k;
+  });
+}
+
+namespace detail::checkpoint {
+
+template <class M>
+void save_search(CheckpointWriter& w, std::string_view name, const typename M::SearchRecord& rec) {
+  const std::string p = std::string(name) + ".";
+  w.put<std::uint8_t>(p + "valid", rec.valid ? 1 : 0);
+  w.put_array(p + "source_x", rec.source_x);
+  w.put_array(p + "target_x", rec.target_x);
+  w.put_array(p + "halo_source", rec.halo_source);
+  w.put_array(p + "halo_planes", rec.halo_planes);
+  w.put<std::uint64_t>(p + "searches", rec.searches);
+  w.put<std::uint64_t>(p + "refreshes", rec.refreshes);
+}
+
+template <class M>
+typename M::SearchRecord load_search(const CheckpointReader& r, std::string_view name) {
+  const std::string p = std::string(name) + ".";
+  typename M::SearchRecord rec;
+  rec.valid = r.get<std::uint8_t>(p + "valid") != 0;
+  rec.source_x = r.get_array<typename M::vec>(p + "source_x");
+  rec.target_x = r.get_array<typename M::vec>(p + "target_x");
+  rec.halo_source = r.get_array<index_t>(p + "halo_source");
+  rec.halo_planes = r.get_array<unsigned>(p + "halo_planes");
+  rec.searches = static_cast<index_t>(r.get<std::uint64_t>(p + "searches"));
+  rec.refreshes = static_cast<index_t>(r.get<std::uint64_t>(p + "refreshes"));
+  if (rec.halo_source.size() != rec.halo_planes.size() || rec.halo_source.size() > rec.source_x.size()) {
+    r.fail("section '" + p + "halo_source' does not match '" + p + "halo_planes' and '" + p + "source_x'");
+  }
+  return rec;
+}
+
+}  // namespace detail::checkpoint
+
+/// Header fields for a checkpoint of mixture `m` under scenario fingerprint `hash`.
+template <class M>
+CheckpointHeader mixture_checkpoint_header(const M& m, std::uint64_t hash) {
+  CheckpointHeader h;
+  h.dimension = static_cast<std::uint32_t>(M::dim);
+  h.scalar_size = static_cast<std::uint32_t>(sizeof(typename M::scalar_type));
+  h.scenario_hash = hash;
+  h.soil_count = m.soil.owned_size();
+  h.water_count = m.water.owned_size();
+  return h;
+}
+
+/// What a reader of mixture `M` checkpoints must find in the header.
+template <class M>
+CheckpointReader::Expect mixture_checkpoint_expect(std::uint64_t hash) {
+  return {static_cast<std::uint32_t>(M::dim), static_cast<std::uint32_t>(sizeof(typename M::scalar_type)), hash, true};
+}
+
+/// Both phases (owned particles, every field), the time, the held flag, the drift weight and
+/// the neighbour-search records of mixture `m`.
+template <class M>
+void save_mixture(CheckpointWriter& w, const M& m) {
+  save_particles(w, "soil", m.soil);
+  save_particles(w, "water", m.water);
+  w.put("mixture.time", m.time);
+  w.put<std::uint8_t>("mixture.soil_held", m.soil_held ? 1 : 0);
+  w.put("mixture.drift_weight", m.drift_weight);
+  detail::checkpoint::save_search<M>(w, "mixture.soil_search", m.soil_search);
+  detail::checkpoint::save_search<M>(w, "mixture.water_search", m.water_search);
+}
+
+/// Restores what save_mixture wrote into `m`, a mixture made with the same kernel, materials
+/// and parameters (for example by the same set-up function), and rebuilds its pair lists as
+/// they were when the checkpoint was written (see the file comment).
+template <class M>
+void load_mixture(const CheckpointReader& r, M& m) {
+  const auto soil_search = detail::checkpoint::load_search<M>(r, "mixture.soil_search");
+  const auto water_search = detail::checkpoint::load_search<M>(r, "mixture.water_search");
+  const auto time = r.get<typename M::scalar_type>("mixture.time");
+  const bool held = r.get<std::uint8_t>("mixture.soil_held") != 0;
+  const auto drift = r.get<typename M::scalar_type>("mixture.drift_weight");
+  load_particles(r, "soil", m.soil, static_cast<std::size_t>(r.header().soil_count));
+  load_particles(r, "water", m.water, static_cast<std::size_t>(r.header().water_count));
+  m.time = time;
+  m.soil_held = held;
+  m.drift_weight = drift;
+  m.soil_search = soil_search;
+  m.water_search = water_search;
+  m.soil_halo.clear();
+  m.water_halo.clear();
+  // The lists as SteppingPolicyWith::evaluate last built them: soil cells over the soil
+  // (owned + halo) at the last soil search, soil targets first, then the owned water; water
+  // cells over the water at the last water search, water targets first, then the owned soil.
+  // At the next evaluation they are refreshed (or searched again) like the running run's.
+  if (soil_search.valid) {
+    const auto& xs = soil_search.source_x;
+    m.soil_cells.build(xs);
+    m.soil_soil.build(m.kernel, m.soil_cells, xs, xs.size() - soil_search.halo_source.size());
+    m.water_soil.build(m.kernel, m.soil_cells, soil_search.target_x, soil_search.target_x.size());
+  }
+  if (water_search.valid) {
+    const auto& xw = water_search.source_x;
+    m.water_cells.build(xw);
+    m.water_water.build(m.kernel, m.water_cells, xw, xw.size() - water_search.halo_source.size());
+    m.soil_water.build(m.kernel, m.water_cells, water_search.target_x, water_search.target_x.size());
+  }
+}
+
+/// A plate's running state (Plate::State) as sections "<name>.*".
+template <int Dim, class T>
+void save_plate(CheckpointWriter& w, std::string_view name, const typename Plate<Dim, T>::State& s) {
+  const std::string p = std::string(name) + ".";
+  w.put(p + "point", s.point);
+  w.put(p + "origin", s.origin);
+  w.put(p + "reaction", s.reaction);
+  w.put(p + "velocity", s.velocity);
+  w.put(p + "ghost_force", s.ghost_force);
+  w.put(p + "stress", s.stress);
+  w.put(p + "removed_mass", s.removed_mass);
+  w.put(p + "max_penetration", s.max_penetration);
+  std::vector<T> history;
+  history.reserve(5 * s.history.size());
+  for (const auto& h : s.history) history.insert(history.end(), {h.time, h.stress, h.target, h.displacement, h.velocity});
+  w.put_array(p + "history", history);
+}
+
+template <int Dim, class T>
+typename Plate<Dim, T>::State load_plate(const CheckpointReader& r, std::string_view name) {
+  const std::string p = std::string(name) + ".";
+  typename Plate<Dim, T>::State s;
+  s.point = r.get<Vec<Dim, T>>(p + "point");
+  s.origin = r.get<Vec<Dim, T>>(p + "origin");
+  s.reaction = r.get<Vec<Dim, T>>(p + "reaction");
+  s.velocity = r.get<Vec<Dim, T>>(p + "velocity");
+  s.ghost_force = r.get<Vec<Dim, T>>(p + "ghost_force");
+  s.stress = r.get<T>(p + "stress");
+  s.removed_mass = r.get<T>(p + "removed_mass");
+  s.max_penetration = r.get<T>(p + "max_penetration");
+  const std::vector<T> h = r.get_array<T>(p + "history");
+  if (h.size() % 5 != 0) r.fail("section '" + p + "history' does not hold whole records of 5 values");
+  s.history.reserve(h.size() / 5);
+  for (std::size_t k = 0; k < h.size(); k += 5) s.history.push_back({h[k], h[k + 1], h[k + 2], h[k + 3], h[k + 4]});
+  return s;
+}
+
+/// A Duhamel load history (time, stress pairs).
+inline void save_load_history(CheckpointWriter& w, std::string_view name, const verification::LoadHistory& load) {
+  std::vector<double> v;
+  v.reserve(2 * load.size());
+  for (const auto& s : load.samples()) v.insert(v.end(), {s.time, s.stress});
+  w.put_array(name, v);
+}
+
+inline verification::LoadHistory load_load_history(const CheckpointReader& r, std::string_view name) {
+  const std::vector<double> v = r.get_array<double>(name);
+  if (v.size() % 2 != 0) r.fail("section '" + std::string(name) + "' does not hold (time, stress) pairs");
+  verification::LoadHistory load;
+  load.reserve(v.size() / 2);
+  try {
+    for (std::size_t k = 0; k < v.size(); k += 2) load.add(v[k], v[k + 1]);
+  } catch (const std::invalid_argument& e) {
+    r.fail("section '" + std::string(name) + "': " + e.what());
+  }
+  return load;
+}
+
+}  // namespace sphmix

@@ -12,4 +12,15 @@ if(SPHMIX_BUILD_TESTS)
                    --output ${CMAKE_CURRENT_BINARY_DIR}/short-run --check-pressure-error 0.05)
   set_tests_properties(consolidation_short PROPERTIES LABELS "validation" TIMEOUT 900
                        ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+  # Reliability paths of the example (reliability_test.cmake): restart after SIGTERM is bit for
+  # bit, bad checkpoints refused; blow-ups diagnosed with the last good state written; every
+  # bad scenario in bad_inputs/ rejected with its message.
+  foreach(mode restart blowup bad_input)
+    add_test(NAME consolidation_${mode}
+             COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:consolidation> -DSRC=${CMAKE_CURRENT_SOURCE_DIR}
+                     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/reliability-${mode} -DMODE=${mode}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/reliability_test.cmake)
+    set_tests_properties(consolidation_${mode} PROPERTIES LABELS "reliability" TIMEOUT 300
+                         ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE;OMP_NUM_THREADS=1")
+  endforeach()
 endif()

@@ -4,13 +4,16 @@
 // computed from the formulas of physics.md §4.
 //
 //   verification step-load [--spacing 0.25] [--periods 10] [--integrator verlet] -o DIR
-//   verification seepage   ...
+//   verification geostatic [--spacing 0.25] [--consolidation-time 5] -o DIR
+//   verification seepage   [--gradient 0.5] [--relative] [--hold-skeleton] -o DIR
 //
 // Materials and numerics come from a consolidation scenario file (`--materials FILE.toml`,
 // default: the paper's values), so every case can be rerun with other soils or water.
 // Exit codes: 0 success, 2 bad input, 3 the run failed or a --check bound was exceeded.
 #include <sphmix/io/atomic_file.hpp>
 #include <sphmix/io/csv.hpp>
+#include <sphmix/scenario/geostatic.hpp>
+#include <sphmix/scenario/seepage.hpp>
 #include <sphmix/scenario/step_load.hpp>
 
 #include <CLI/CLI.hpp>
@@ -121,6 +124,101 @@ int step_load(const Common& c, const StepLoadOptions& o) {
   return 0;
 }
 
+// ---- geostatic + two-stage --------------------------------------------------------------
+
+struct GeostaticOptions {
+  double width = 2.0;
+  double geostatic_time = 0.5;
+  double consolidation_time = 5.0;
+};
+
+int geostatic(const Common& c, const GeostaticOptions& o) {
+  GeostaticCase gc;
+  gc.base = materials(c);
+  gc.base.numerics.gravity = 9.81;
+  gc.base.geometry.width = o.width;
+  gc.geostatic_time = o.geostatic_time;
+  gc.consolidation_time = o.consolidation_time;
+  gc.profile_times.clear();
+  for (double t : {0.1, 0.5, 1.0, 2.0, 5.0, 10.0})
+    if (t <= o.consolidation_time + 1e-9) gc.profile_times.push_back(t);
+  const fs::path out = c.output;
+  fs::create_directories(out);
+  std::printf("geostatic + two-stage: %g m x %g m, dd = %g m, stage 1 %g s, stage 2 %g s\n", o.width,
+              gc.base.geometry.height, gc.base.geometry.spacing, o.geostatic_time, o.consolidation_time);
+  const GeostaticResult r = run_geostatic(gc, progress_line);
+  CsvWriter csv(out / "profiles.csv", {"time_s", "depth_m", "p_excess_pa", "p_biot_pa"});
+  for (const auto& p : r.profiles)
+    for (std::size_t j = 0; j < p.depth.size(); ++j) csv.add_row({p.time, p.depth[j], p.p_excess[j], p.p_ref[j]});
+  csv.write();
+  CsvWriter plate(out / "plate.csv", {"time_s", "plate_stress_pa"});
+  for (const auto& x : r.plate_history) plate.add_row({x[0], x[1]});
+  plate.write();
+  std::ostringstream sum;
+  sum << "stage1_p_error = " << r.p_error << "\nstage1_sigma_v_error = " << r.sv_error << "\nstage1_k0_error = "
+      << r.k0_error << "\nstage1_p_drift = " << r.p_drift << "\nstage1_max_displacement_m = " << r.displacement
+      << "\nstage1_displacement_over_self_weight_settlement = " << r.displacement / r.settle_scale << "\n";
+  for (const auto& p : r.profiles) sum << "stage2_error_t" << p.time << " = " << p.worst << "\n";
+  sum << "stage2_worst_late = " << r.worst_late << "\nsteps = " << r.steps << "\nwall_s = " << r.wall_seconds
+      << "\n";
+  write_file_atomically(out / "summary.txt", sum.str());
+  std::printf("%s", sum.str().c_str());
+  std::ostringstream g;
+  g << "set datafile separator ','\nset terminal pngcairo size 900,700 font ',11'\nset output 'profiles.png'\n"
+    << "set title 'Two-stage run: excess pore pressure over the geostatic state, SPH (points) vs Biot (lines)'\n"
+    << "set xlabel 'excess pore pressure [kPa]'\nset ylabel 'depth [m]'\nset yrange [*:*] reverse\nset key outside\nplot ";
+  for (std::size_t k = 0; k < r.profiles.size(); ++k) {
+    const double t = r.profiles[k].time;
+    g << (k ? ", " : "") << "'profiles.csv' using ($1>" << t - 1e-6 << " && $1<" << t + 1e-6
+      << " ? $3/1e3 : 1/0):2 skip 1 with points pt 7 lc " << k + 1 << " title 't = " << t << " s', '' using ($1>"
+      << t - 1e-6 << " && $1<" << t + 1e-6 << " ? $4/1e3 : 1/0):2 skip 1 with lines lc " << k + 1 << " notitle";
+  }
+  g << "\n";
+  run_gnuplot(out, g.str(), c.plots);
+  if (c.check && (r.worst_late > 0.05 || r.p_error > 0.01 || r.sv_error > 0.01)) {
+    std::fprintf(stderr, "geostatic: bound exceeded\n");
+    return kRunFailed;
+  }
+  return 0;
+}
+
+// ---- seepage ---------------------------------------------------------------------------
+
+struct SeepageOptions {
+  double gradient = 0.5;
+  bool relative = false;
+  double end_time = 0.4;
+  bool hold = false;
+};
+
+int seepage(const Common& c, const SeepageOptions& o) {
+  SeepageCase sc;
+  ConsolidationScenario s = materials(c);
+  sc.base.soil = s.soil;
+  sc.base.water = s.water;
+  sc.base.numerics.cfl = s.numerics.cfl;
+  if (c.spacing > 0) sc.base.geometry.spacing = c.spacing;
+  sc.gradient = o.gradient;
+  sc.relative = o.relative;
+  sc.end_time = o.end_time;
+  sc.hold_skeleton = o.hold;
+  const fs::path out = c.output;
+  fs::create_directories(out);
+  const SeepageResult r = run_seepage(sc, progress_line);
+  CsvWriter hist(out / "history.csv", {"time_s", "gradient", "flux_m_s", "base_stress_pa", "lift_m", "top_rise_m"});
+  for (const auto& x : r.history) hist.add_row({x.time, x.gradient, x.flux, x.base_stress, x.lift, x.top_rise});
+  hist.write();
+  CsvWriter prof(out / "profile.csv", {"y_m", "p_excess_pa", "p_excess_ref_pa", "v_water_m_s"});
+  for (const auto& x : r.profile) prof.add_row({x.y, x.p_excess, x.p_excess_ref, x.v_water});
+  prof.write();
+  std::printf("seepage: i = %g (i_c = %g): q = %.5e m/s vs k i = %.5e (%+.2f %%); profile error %.2f %%, "
+              "linearity %.2f %%; base stress %.1f Pa vs %.1f Pa; lift %.3e m; heaved: %s\n",
+              r.gradient, r.i_c, r.flux, r.flux_ref, 100 * (r.flux / r.flux_ref - 1), 100 * r.profile_error,
+              100 * r.linearity_error, r.base_stress, r.base_stress_ref, r.lift, r.heaved() ? "yes" : "no");
+  if (c.check && std::abs(r.flux / r.flux_ref - 1) > 0.02) return kRunFailed;
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -144,6 +242,20 @@ int main(int argc, char** argv) {
   step->add_option("--height", sl.height, "Column height H [m] (default: the scenario's)")->check(CLI::PositiveNumber);
   step->add_option("--conductivity", sl.conductivity, "Hydraulic conductivity k [m/s]")->check(CLI::PositiveNumber);
   step->add_option("--integrator", sl.integrator, "midpoint or verlet")->check(CLI::IsMember({"midpoint", "verlet"}));
+  GeostaticOptions geo;
+  auto* gsub = app.add_subcommand("geostatic", "Geostatic rest under gravity, then the load on the equilibrated state");
+  common(gsub);
+  gsub->add_option("--width", geo.width, "Layer width [m]")->check(CLI::PositiveNumber);
+  gsub->add_option("--geostatic-time", geo.geostatic_time, "Stage 1 length [s]")->check(CLI::PositiveNumber);
+  gsub->add_option("--consolidation-time", geo.consolidation_time, "Stage 2 length [s]")->check(CLI::PositiveNumber);
+  SeepageOptions sp;
+  auto* seep = app.add_subcommand("seepage", "Darcy seepage through a column with a head difference (see docs: "
+                                             "does not meet its bound yet)");
+  common(seep);
+  seep->add_option("--gradient", sp.gradient, "Hydraulic gradient i")->check(CLI::PositiveNumber);
+  seep->add_flag("--relative", sp.relative, "The gradient is a multiple of i_c");
+  seep->add_option("--end-time", sp.end_time, "Simulated time [s]")->check(CLI::PositiveNumber);
+  seep->add_flag("--hold-skeleton", sp.hold, "Kinematically fixed skeleton");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -152,6 +264,8 @@ int main(int argc, char** argv) {
   }
   try {
     if (*step) return step_load(c, sl);
+    if (*gsub) return geostatic(c, geo);
+    if (*seep) return seepage(c, sp);
   } catch (const ScenarioError& e) {
     std::fprintf(stderr, "verification: bad input: %s\n", e.what());
     return kBadInput;

@@ -1,0 +1,102 @@
+# ctest driver for the example's reliability paths (cmake -P). Variables: EXE (the example),
+# SRC (examples/consolidation), WORK (a scratch directory), MODE:
+#   restart   interrupted by SIGTERM at step 300 (the --raise-signal-at-step hook), restarted from
+#             its checkpoint: every output file equals an uninterrupted run's byte for byte; a
+#             truncated, a corrupted and another scenario's checkpoint are refused (exit 2).
+#   blowup    a scenario that blows up, and a NaN injected at step 40 (--poison-at-step): exit 3,
+#             the diagnostic names particle, field, time and step, the last good state is
+#             written and restarts.
+#   bad_input every file in bad_inputs/ exits with 2 and the message its "# expect:" line gives.
+cmake_minimum_required(VERSION 3.25)
+
+set(common ${SRC}/paper.toml --spacing 1.0 --end-time 1.0 --no-plots --threads 1 -q)
+
+# Runs the example; checks the exit code and that stderr contains `expect` (if given).
+function(run_example code expect)
+  execute_process(COMMAND ${EXE} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc STREQUAL code)
+    message(FATAL_ERROR "exit code ${rc}, expected ${code}: ${EXE} ${ARGN}\nstdout:\n${out}\nstderr:\n${err}")
+  endif()
+  if(NOT expect STREQUAL "")
+    string(FIND "${err}" "${expect}" at)
+    if(at EQUAL -1)
+      message(FATAL_ERROR "stderr lacks '${expect}': ${EXE} ${ARGN}\nstderr:\n${err}")
+    endif()
+  endif()
+  message(STATUS "exit ${rc} as expected: ${err}")
+endfunction()
+
+function(require_file f)
+  if(NOT EXISTS ${f})
+    message(FATAL_ERROR "missing: ${f}")
+  endif()
+endfunction()
+
+file(REMOVE_RECURSE ${WORK})
+file(MAKE_DIRECTORY ${WORK})
+
+if(MODE STREQUAL "restart")
+  run_example(0 "" ${common} -o ${WORK}/straight)
+  # Periodic checkpoints as well: writing them must not perturb the run.
+  run_example(4 "interrupted by SIGTERM" ${common} -o ${WORK}/restarted --checkpoint-interval 0.2
+              --raise-signal-at-step 300)
+  require_file(${WORK}/restarted/checkpoint.ckpt)
+  file(COPY_FILE ${WORK}/restarted/checkpoint.ckpt ${WORK}/saved.ckpt)
+  run_example(0 "" ${common} -o ${WORK}/restarted --checkpoint-interval 0.2 --restart ${WORK}/saved.ckpt)
+  file(GLOB files RELATIVE ${WORK}/straight ${WORK}/straight/*)
+  list(LENGTH files n)
+  if(n LESS 10)
+    message(FATAL_ERROR "only ${n} output files in ${WORK}/straight")
+  endif()
+  foreach(f IN LISTS files)
+    if(f STREQUAL "summary.txt" OR f STREQUAL "scenario.toml")
+      continue()
+    endif()
+    require_file(${WORK}/restarted/${f})
+    execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORK}/straight/${f} ${WORK}/restarted/${f}
+                    RESULT_VARIABLE differ)
+    if(differ)
+      message(FATAL_ERROR "${f} differs between the straight and the restarted run")
+    endif()
+  endforeach()
+  # summary.txt: equal but for the wall-clock time.
+  foreach(d straight restarted)
+    file(STRINGS ${WORK}/${d}/summary.txt lines REGEX "^[^w]")
+    set(summary_${d} "${lines}")
+  endforeach()
+  if(NOT summary_straight STREQUAL summary_restarted)
+    message(FATAL_ERROR "summary.txt differs:\n${summary_straight}\n${summary_restarted}")
+  endif()
+  message(STATUS "${n} output files identical after the restart")
+
+  # Refused checkpoints: truncated, one byte changed, another scenario, not a checkpoint.
+  file(SIZE ${WORK}/saved.ckpt size)
+  execute_process(COMMAND head -c 4000 ${WORK}/saved.ckpt OUTPUT_FILE ${WORK}/truncated.ckpt)
+  run_example(2 "truncated: the file has 4000 bytes" ${common} -o ${WORK}/bad --restart ${WORK}/truncated.ckpt)
+  math(EXPR middle "${size} / 2")
+  execute_process(COMMAND sh -c "cp '${WORK}/saved.ckpt' '${WORK}/flipped.ckpt' && printf 'Z' | dd of='${WORK}/flipped.ckpt' bs=1 seek=${middle} conv=notrunc status=none")
+  run_example(2 "checksum mismatch" ${common} -o ${WORK}/bad --restart ${WORK}/flipped.ckpt)
+  run_example(2 "numerics.end_time = 1.0 in the checkpoint, 0.9 in this run" ${SRC}/paper.toml --spacing 1.0
+              --end-time 0.9 --no-plots --threads 1 -q -o ${WORK}/bad --restart ${WORK}/saved.ckpt)
+  run_example(2 "not a sphmix checkpoint" ${common} -o ${WORK}/bad --restart ${SRC}/paper.toml)
+elseif(MODE STREQUAL "blowup")
+  run_example(3 "collapsed below 0.5 of its initial" ${SRC}/blowup.toml --no-plots --threads 1 -q -o ${WORK}/gravity)
+  foreach(f last_good.ckpt last_good_soil.vtu last_good_water.vtu)
+    require_file(${WORK}/gravity/${f})
+  endforeach()
+  run_example(3 "(step 40): water particle 7 (global id 15): density = nan is not finite" ${common}
+              -o ${WORK}/poison --poison-at-step 40)
+  # The state written is the good one before the poisoned step: it restarts and finishes.
+  run_example(0 "" ${common} -o ${WORK}/poison --restart ${WORK}/poison/last_good.ckpt)
+elseif(MODE STREQUAL "bad_input")
+  file(GLOB cases ${SRC}/bad_inputs/*.toml)
+  foreach(c IN LISTS cases)
+    file(STRINGS ${c} first LIMIT_COUNT 1)
+    string(REGEX REPLACE "^# expect: " "" expect "${first}")
+    run_example(2 "${expect}" ${c} --no-plots -q -o ${WORK}/out)
+  endforeach()
+  run_example(2 "" ${SRC}/no_such_file.toml)
+  run_example(2 "" --spacing -1)
+else()
+  message(FATAL_ERROR "unknown MODE '${MODE}'")
+endif()

@@ -169,9 +169,9 @@ int geostatic(const Common& c, const GeostaticOptions& o) {
     << "set xlabel 'excess pore pressure [kPa]'\nset ylabel 'depth [m]'\nset yrange [*:*] reverse\nset key outside\nplot ";
   for (std::size_t k = 0; k < r.profiles.size(); ++k) {
     const double t = r.profiles[k].time;
-    g << (k ? ", " : "") << "'profiles.csv' using ($1>" << t - 1e-6 << " && $1<" << t + 1e-6
+    g << (k ? ", " : "") << "'profiles.csv' using ($1>" << t - 1e-3 << " && $1<" << t + 1e-3
       << " ? $3/1e3 : 1/0):2 skip 1 with points pt 7 lc " << k + 1 << " title 't = " << t << " s', '' using ($1>"
-      << t - 1e-6 << " && $1<" << t + 1e-6 << " ? $4/1e3 : 1/0):2 skip 1 with lines lc " << k + 1 << " notitle";
+      << t - 1e-3 << " && $1<" << t + 1e-3 << " ? $4/1e3 : 1/0):2 skip 1 with lines lc " << k + 1 << " notitle";
   }
   g << "\n";
   run_gnuplot(out, g.str(), c.plots);

@@ -67,11 +67,14 @@ enum class DiffusionForm { paper, antuono };
 ///   dρ_a/dt += n_a δ h c_f Σ_b V_b ψ_ab · ∇_a W_ab,  ψ_ab = [2(ρ̃*_a − ρ̃*_b) − c_ab] x_ab/|x_ab|²,
 /// with c_ab = 0 (paper) or (⟨∇ρ̃*⟩_a + ⟨∇ρ̃*⟩_b)·x_ab (Antuono). Without gravity ρ̃* = ρ̃ − const
 /// and this is the plain form.
-/// Ghosts: a halo particle's ρ̃ is taken from its own pressure (which the wall extrapolated
-/// hydrostatically, or antisymmetrically through a drained wall), not the density copied from
-/// its source, so the ghost field continues the fluid's; its ∇ρ̃* is its source's reflected,
-/// with the sign flipped through a drained wall (there ρ̃* is odd about the plane). With the
-/// copied density a column at rest next to a wall diffused mass across it and drifted.
+/// Ghosts: behind an impermeable wall a halo particle's ρ̃ is taken from its own pressure (which
+/// the wall extrapolated hydrostatically), not the density copied from its source, so that the
+/// ghost field continues the fluid's at rest; with the copied density a column at rest next to
+/// a wall diffused density across it and drifted. Behind a drained wall the ghost keeps its
+/// source's ρ̃*, so that the diffusion carries nothing through it: the p = 0 condition there is
+/// the momentum equation's (antisymmetric ghost pressures), and a ghost density ρ̃(−p) made
+/// δ-SPH drain density too (in the consolidation case the outflow then fell 1.6 % short of the
+/// pore-volume loss, against 0.75 % with the copy). Halo gradients are their sources' reflected.
 struct DensityDiffusion {
   static constexpr const char* name = "delta-SPH density diffusion";
   double delta = 0.1;
@@ -88,9 +91,11 @@ struct DensityDiffusion {
     const T cf = m.water_eos.sound_speed();
     const vec gh = m.water_eos.reference_density() / (cf * cf) * m.params.gravity;  // ∇ρ̃_H
     std::vector<T> rt(nall);
-    for (index_t a = 0; a < nall; ++a) {
-      const T rho = a < nown ? m.intrinsic_water_density(a) : m.water_eos.density(p[a]);
-      rt[a] = rho - gh.dot(x[a]);
+    for (index_t a = 0; a < nown; ++a) rt[a] = m.intrinsic_water_density(a) - gh.dot(x[a]);
+    for (index_t k = 0; k < m.water_halo.source.size(); ++k) {
+      const index_t g = nown + k;
+      const bool drained = (m.water_halo.planes[k] & m.permeable_planes) != 0u;
+      rt[g] = drained ? rt[m.water_halo.source[k]] : m.water_eos.density(p[g]) - gh.dot(x[g]);
     }
     std::vector<vec> grad;
     if (form == DiffusionForm::antuono) {
@@ -105,9 +110,6 @@ struct DensityDiffusion {
         grad[a] = m.water_correction[a] * g;
       });
       M::extend_to_halo(grad, nown, m.water_halo);
-      for (index_t k = 0; k < m.water_halo.source.size(); ++k) {
-        if (std::popcount(m.water_halo.planes[k] & m.permeable_planes) % 2 == 1) grad[nown + k] = -grad[nown + k];
-      }
     }
     const T coef = T(delta) * m.kernel.h() * cf;
     const auto& nw = m.water.template get<field::Porosity>();

@@ -73,3 +73,22 @@ TEST_CASE("column names that need quoting are quoted", "[io][csv]") {
   csv.append({1, 2, 3});
   CHECK(lines_of(read_file(dir / "q.csv"))[0] == "plain,\"force, N\",\"say \"\"hi\"\"\"");
 }
+
+TEST_CASE("rows restored from rows_text() rewrite the same file", "[io][csv]") {
+  ScratchDir dir("csv_restore");
+  CsvWriter a(dir / "a.csv", {"t", "x"});
+  a.add_row({0.1, 1.0 / 3.0});
+  a.add_row({0.2, -2.5e-300});
+  a.write();
+  CsvWriter b(dir / "b.csv", {"t", "x"});
+  b.restore_rows(a.rows_text());
+  CHECK(b.rows() == 2);
+  b.add_row({0.3, 4.0});
+  a.add_row({0.3, 4.0});
+  a.write();
+  b.write();
+  CHECK(read_file(dir / "a.csv") == read_file(dir / "b.csv"));
+  CHECK_THROWS_WITH(b.restore_rows("1,2\n3\n"), Catch::Matchers::Contains("restored row 2 has 1 values for 2 columns"));
+  CHECK_THROWS_WITH(b.restore_rows("1,2"), Catch::Matchers::Contains("do not end with a line break"));
+  CHECK(b.rows() == 3);  // a refused restore leaves the table as it was
+}

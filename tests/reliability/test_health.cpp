@@ -116,3 +116,26 @@ TEST_CASE("health: a collapsing stable time step names the fastest particle", "[
   CHECK(p->kind == HealthProblem::Kind::dt_collapse);
   CHECK_THAT(p->detail, Contains("fastest: water particle 8"));
 }
+
+TEST_CASE("a requested time step beyond the stability limit names the key, the value and the limit", "[health][scenario]") {
+  ConsolidationScenario s = sphmix_test::coarse_scenario();
+  const ConsolidationMixture m = make_consolidation_mixture(s);
+  // The limit is the coupled-wave CFL limit C h/c_u of the initial state (physics.md).
+  const double limit = s.numerics.cfl * s.smoothing_length() / undrained_wave_speed(s);
+  const TimeStepChoice automatic = consolidation_time_step(s, m);
+  CHECK(automatic.dt == Approx(limit).epsilon(1e-12));
+  CHECK(automatic.binding == "coupled wave (CFL)");
+  s.numerics.time_step = 0.5 * limit;
+  CHECK(consolidation_time_step(s, m).dt == 0.5 * limit);
+  s.numerics.time_step = 1.01 * automatic.dt;
+  try {
+    (void)consolidation_time_step(s, m);
+    FAIL("no ScenarioError");
+  } catch (const ScenarioError& e) {
+    CHECK(e.key() == "numerics.time_step");
+    CHECK_THAT(e.what(), Contains("numerics.time_step = " + detail::scenario::format_number(1.01 * automatic.dt) +
+                                  " is outside the allowed range [0, " + detail::scenario::format_number(automatic.dt) +
+                                  "]") &&
+                             Contains("coupled wave (CFL) with numerics.cfl = 0.25"));
+  }
+}

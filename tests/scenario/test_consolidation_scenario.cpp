@@ -317,3 +317,55 @@ TEST_CASE("reading files", "[scenario]") {
   CHECK_THROWS_WITH(sphmix::read_consolidation_scenario(file), Contains(file.string() + ":2:12") && Contains("soil.porosity"));
   std::filesystem::remove(file);
 }
+
+TEST_CASE("the plate must start within reach of the layer", "[scenario]") {
+  // Default spacing 0.5: the plate may start up to (not including) 0.25 m above the layer.
+  ConsolidationScenario ok;
+  ok.load.plate_gap = 0.2;
+  CHECK_NOTHROW(validate(ok));
+  const auto above = parse_error("[load]\nplate_gap = 0.25\n");
+  CHECK_THAT(above, Contains("bad.toml:2:13"));
+  CHECK_THAT(above, Contains("load.plate_gap = 0.25 puts the plate at y = 10.25, outside the allowed range [0, 0.25)"));
+  // The range follows the spacing, and the message points at the spacing when the gap is not set.
+  CHECK_THAT(parse_error("[load]\nplate_gap = -0.01\n"), Contains("outside the allowed range [0, 0.25)"));
+  CHECK_THAT(parse_error("[geometry]\nspacing = 1.0\n[load]\nplate_gap = 0.6\n"),
+             Contains("outside the allowed range [0, 0.5)"));
+}
+
+TEST_CASE("checkpoint interval: 0 (none) or positive", "[scenario]") {
+  CHECK_THAT(parse_error("[output]\ncheckpoint_interval = -0.5\n"),
+             Contains("output.checkpoint_interval = -0.5 is outside the allowed range [0, inf)"));
+  ConsolidationScenario s;
+  s.output.checkpoint_interval = 0.25;
+  CHECK(parse_consolidation_scenario(to_toml(s), "rt.toml") == s);
+}
+
+TEST_CASE("non-ASCII text outside strings and comments is refused before toml++ parses it", "[scenario]") {
+  // toml++ 3.3 reaches undefined behaviour on these (fuzz/fuzz_scenario.cpp found it).
+  const auto unit = parse_error("[geometry]\nwidth = 20 m\xC2\xB2\n");
+  CHECK_THAT(unit, Contains("bad.toml:2:13: TOML syntax error: non-ASCII character U+00B2 outside a string or comment"));
+  CHECK_THAT(parse_error("[geometry]\nwidth\xC2\xA7 = 20\n"), Contains("bad.toml:2:6:"));
+  CHECK_THAT(parse_error("\xCC\xAA"), Contains("bad.toml:1:1: TOML syntax error: non-ASCII character U+032A"));
+  CHECK_THAT(parse_error("\xFF[soil]\n"), Contains("byte 0xFF (not UTF-8 text)"));
+  CHECK_THAT(parse_error("[output]\ndirectory = \"\"\"a\\\n  \xC2\xA7\"\"\"\n"),
+             Contains("bad.toml:3:3:") && Contains("after a line-ending backslash in a multi-line string"));
+  // Allowed where TOML allows it: comments, basic, literal and multi-line strings.
+  ConsolidationScenario s;
+  s.output.directory = "r\xC3\xA9sultats \xCE\x94t";
+  const std::string text = "# \xC2\xA7 comment \xC2\xB2\n[output] # \xCE\x94\ndirectory = \"r\xC3\xA9sultats \xCE\x94t\"\n";
+  CHECK(parse_consolidation_scenario(text, "ok.toml") == s);
+  CHECK(parse_consolidation_scenario("[output]\ndirectory = 'r\xC3\xA9sultats \xCE\x94t'\n", "ok.toml") == s);
+  CHECK(parse_consolidation_scenario("[output]\ndirectory = \"\"\"r\xC3\xA9sultats \xCE\x94t\"\"\"\n", "ok.toml") == s);
+  CHECK(parse_consolidation_scenario(to_toml(s), "rt.toml") == s);
+}
+
+TEST_CASE("scenario_key_location points into the file", "[scenario]") {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("sphmix_scenario_loc_" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+  std::filesystem::create_directories(dir);
+  const auto file = dir / "s.toml";
+  std::ofstream(file) << "[numerics]\n\ntime_step = 0.5\n";
+  CHECK(sphmix::scenario_key_location(file, "numerics.time_step") == file.string() + ":3:13");
+  CHECK(sphmix::scenario_key_location(file, "numerics.cfl") == file.string());
+  std::filesystem::remove_all(dir);
+}

@@ -24,6 +24,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -545,10 +546,138 @@ void read_into(std::string_view source, const toml::node& n, const std::string& 
 
 }  // namespace detail::scenario
 
+namespace detail::scenario {
+
+/// Rejects, before toml++ sees them, the inputs on which toml++ 3.3 (Debian 12's) reaches
+/// undefined behaviour: its is_non_ascii_horizontal_whitespace hits TOML_UNREACHABLE for most
+/// non-ASCII code points (toml++ issues #190, #295; found by fuzz/fuzz_scenario.cpp). It is
+/// asked about every character where whitespace may stand: between tokens, after a bare key or
+/// a value, and in a multi-line basic string right after a backslash or a line-ending
+/// backslash's run of whitespace. TOML allows non-ASCII characters only in strings and
+/// comments, so outside them this rejects invalid input a little earlier with the same kind of
+/// message; the multi-line-string case is valid TOML, rejected with the \u workaround named.
+inline void check_toml_text(std::string_view text, std::string_view source) {
+  enum class In { code, comment, basic, literal, ml_basic, ml_literal };
+  In in = In::code;
+  std::size_t line = 1, column = 1;
+  auto fail = [&](std::size_t at, const std::string& where) {
+    const auto b0 = static_cast<unsigned char>(text[at]);
+    // The code point, if the bytes are well-formed UTF-8, for the message and the workaround.
+    std::uint32_t cp = 0;
+    std::size_t len = b0 >= 0xF0 ? 4 : b0 >= 0xE0 ? 3 : b0 >= 0xC0 ? 2 : 0;
+    if (len > 0 && at + len <= text.size()) {
+      cp = b0 & (0x7F >> len);
+      for (std::size_t k = 1; k < len; ++k) {
+        const auto b = static_cast<unsigned char>(text[at + k]);
+        if ((b & 0xC0) != 0x80) len = 0;
+        cp = (cp << 6) | (b & 0x3F);
+      }
+    } else {
+      len = 0;
+    }
+    std::array<char, 16> hex{};
+    std::string what;
+    if (len > 0) {
+      std::snprintf(hex.data(), hex.size(), "U+%04X", static_cast<unsigned>(cp));
+      what = "non-ASCII character " + std::string(hex.data());
+    } else {
+      std::snprintf(hex.data(), hex.size(), "0x%02X", static_cast<unsigned>(b0));
+      what = "byte " + std::string(hex.data()) + " (not UTF-8 text)";
+    }
+    throw ScenarioError(std::string(source) + ":" + std::to_string(line) + ":" + std::to_string(column) +
+                        ": TOML syntax error: " + what + " " + where);
+  };
+  auto starts = [&](std::size_t i, std::string_view s) { return text.substr(i, s.size()) == s; };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    const auto u = static_cast<unsigned char>(c);
+    auto advance_column = [&](std::size_t k) {
+      if (text[k] == '\n') {
+        ++line;
+        column = 1;
+      } else if ((static_cast<unsigned char>(text[k]) & 0xC0) != 0x80) {
+        ++column;  // columns count characters, not UTF-8 continuation bytes
+      }
+    };
+    switch (in) {
+      case In::code:
+        if (c == '#') {
+          in = In::comment;
+        } else if (starts(i, "\"\"\"")) {
+          in = In::ml_basic;
+          advance_column(i++);
+          advance_column(i++);
+        } else if (c == '"') {
+          in = In::basic;
+        } else if (starts(i, "'''")) {
+          in = In::ml_literal;
+          advance_column(i++);
+          advance_column(i++);
+        } else if (c == '\'') {
+          in = In::literal;
+        } else if (u >= 0x80) {
+          fail(i, "outside a string or comment (TOML allows them only in strings and comments)");
+        }
+        break;
+      case In::comment:
+        if (c == '\n') in = In::code;
+        break;
+      case In::basic:
+        if (c == '\\' && i + 1 < text.size() && text[i + 1] != '\n') {
+          advance_column(i++);  // the escaped character cannot end the string
+        } else if (c == '"' || c == '\n') {
+          in = In::code;
+        }
+        break;
+      case In::literal:
+        if (c == '\'' || c == '\n') in = In::code;
+        break;
+      case In::ml_basic:
+        if (c == '\\' && i + 1 < text.size()) {
+          advance_column(i++);
+          const auto next = static_cast<unsigned char>(text[i]);
+          if (next >= 0x80) fail(i, "right after a backslash in a multi-line string");
+          if (next == ' ' || next == '\t' || next == '\r' || next == '\n') {
+            // A line-ending backslash: the whitespace up to the next text is trimmed.
+            while (i + 1 < text.size() && (text[i + 1] == ' ' || text[i + 1] == '\t' || text[i + 1] == '\r' ||
+                                           text[i + 1] == '\n')) {
+              advance_column(i++);
+            }
+            if (i + 1 < text.size() && static_cast<unsigned char>(text[i + 1]) >= 0x80) {
+              advance_column(i++);
+              fail(i,
+                   "after a line-ending backslash in a multi-line string (toml++ 3.3 mishandles it; write "
+                   "it as a \\u escape)");
+            }
+          }
+        } else if (starts(i, "\"\"\"")) {
+          in = In::code;
+          advance_column(i++);
+          advance_column(i++);
+          // Up to two more quotes belong to the string ("""a""""" ends with a quote).
+          for (int k = 0; k < 2 && i + 1 < text.size() && text[i + 1] == '"'; ++k) advance_column(i++);
+        }
+        break;
+      case In::ml_literal:
+        if (starts(i, "'''")) {
+          in = In::code;
+          advance_column(i++);
+          advance_column(i++);
+          for (int k = 0; k < 2 && i + 1 < text.size() && text[i + 1] == '\''; ++k) advance_column(i++);
+        }
+        break;
+    }
+    advance_column(i);
+  }
+}
+
+}  // namespace detail::scenario
+
 /// Parses a scenario from TOML text; source_name names it in messages (usually the file).
 /// Missing keys keep the paper's defaults; the result is validated.
 inline ConsolidationScenario parse_consolidation_scenario(std::string_view text, std::string_view source_name) {
   using namespace detail::scenario;
+  check_toml_text(text, source_name);
   toml::table root;
 #if TOML_EXCEPTIONS
   try {
@@ -664,6 +793,11 @@ inline std::string scenario_key_location(const std::filesystem::path& file, std:
   std::ifstream in(file, std::ios::binary);
   std::ostringstream text;
   text << in.rdbuf();
+  try {
+    detail::scenario::check_toml_text(text.str(), file.string());
+  } catch (const ScenarioError&) {
+    return file.string();
+  }
 #if TOML_EXCEPTIONS
   try {
     const toml::table root = toml::parse(text.str(), file.string());

@@ -24,17 +24,18 @@ struct Material {
 };
 
 /// A mixture with one lattice block [lo, hi] of soil (and water unless `water` is false).
-inline StandardMixture<2> make_block(const Material& mat, double dd, Vec<2, double> lo, Vec<2, double> hi, bool water,
-                                     Vec<2, double> gravity = Vec<2, double>::Zero()) {
-  MixtureParameters<2> p;
+template <int Dim = 2>
+StandardMixture<Dim> make_block(const Material& mat, double dd, Vec<Dim, double> lo, Vec<Dim, double> hi, bool water,
+                                Vec<Dim, double> gravity = Vec<Dim, double>::Zero()) {
+  MixtureParameters<Dim> p;
   p.spacing = dd;
   p.conductivity = mat.conductivity;
   p.soil_grain_density = kRhoS;
   p.gravity_for_darcy = kG;
   p.gravity = gravity;
-  StandardMixture<2> m(WendlandC2<2>(1.2 * dd), LinearElastic<>::from_lame(mat.lambda, mat.shear),
-                       TaitWater<>(kRhoF, mat.sound_speed), p);
-  SaturatedBox<2> b;
+  StandardMixture<Dim> m(WendlandC2<Dim>(1.2 * dd), LinearElastic<>::from_lame(mat.lambda, mat.shear),
+                         TaitWater<>(kRhoF, mat.sound_speed), p);
+  SaturatedBox<Dim> b;
   b.lo = lo;
   b.hi = hi;
   b.spacing = dd;

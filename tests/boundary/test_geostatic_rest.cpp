@@ -22,33 +22,39 @@ using namespace sphmix::test;
 
 namespace {
 
-using Box = Boundaries<GhostBox<2>>;
+template <int Dim>
+using Box = Boundaries<GhostBox<Dim>>;
 /// The paper's assembly (every term of section 3).
-using PaperStep = PaperMixtureStep<Box>;
+template <int Dim>
+using PaperStep = PaperMixtureStep<Box<Dim>>;
 /// The same without the terms that act on the ghosts' own extrapolated values (δ-SPH density
-/// diffusion; artificial pressure and stress, triggered by the negative ghost pressures and
-/// tensile ghost stresses above a drained plate): the boundary handlers' share alone.
-using HandlerStep = SteppingPolicy<Box, terms::MassAndPorosity, terms::EffectiveStressRate,
+/// diffusion; artificial pressure and stress, which the negative ghost pressures and tensile
+/// ghost stresses above a drained plate would trigger): the boundary handlers' share alone.
+template <int Dim>
+using HandlerStep = SteppingPolicy<Box<Dim>, terms::MassAndPorosity, terms::EffectiveStressRate,
                                    terms::EffectiveStressDivergence, terms::SoilArtificialViscosity,
                                    terms::WaterPressureGradient, terms::WaterArtificialViscosity,
                                    terms::WaterViscousStress, terms::PorePressureCoupling, terms::DarcyDrag,
                                    terms::Gravity>;
 
-template <class Step>
-Step make_step(Box b);
-template <>
-PaperStep make_step<PaperStep>(Box b) {
-  return PaperStep(std::move(b), terms::MassAndPorosity{}, terms::DensityDiffusion{}, terms::EffectiveStressRate{},
-                   terms::EffectiveStressDivergence{}, terms::SoilArtificialViscosity{}, terms::SoilArtificialStress{},
-                   terms::WaterPressureGradient{}, terms::WaterArtificialViscosity{}, terms::WaterArtificialPressure{},
-                   terms::WaterViscousStress{}, terms::PorePressureCoupling{}, terms::DarcyDrag{}, terms::Gravity{});
-}
-template <>
-HandlerStep make_step<HandlerStep>(Box b) {
-  return HandlerStep(std::move(b), terms::MassAndPorosity{}, terms::EffectiveStressRate{},
-                     terms::EffectiveStressDivergence{}, terms::SoilArtificialViscosity{}, terms::WaterPressureGradient{},
-                     terms::WaterArtificialViscosity{}, terms::WaterViscousStress{}, terms::PorePressureCoupling{},
-                     terms::DarcyDrag{}, terms::Gravity{});
+enum class Assembly { paper, handlers };
+
+template <Assembly A, int Dim>
+auto make_step(Box<Dim> b) {
+  if constexpr (A == Assembly::paper) {
+    return PaperStep<Dim>(std::move(b), terms::MassAndPorosity{}, terms::DensityDiffusion{},
+                          terms::EffectiveStressRate{}, terms::EffectiveStressDivergence{},
+                          terms::SoilArtificialViscosity{}, terms::SoilArtificialStress{},
+                          terms::WaterPressureGradient{}, terms::WaterArtificialViscosity{},
+                          terms::WaterArtificialPressure{}, terms::WaterViscousStress{}, terms::PorePressureCoupling{},
+                          terms::DarcyDrag{}, terms::Gravity{});
+  } else {
+    return HandlerStep<Dim>(std::move(b), terms::MassAndPorosity{}, terms::EffectiveStressRate{},
+                            terms::EffectiveStressDivergence{}, terms::SoilArtificialViscosity{},
+                            terms::WaterPressureGradient{}, terms::WaterArtificialViscosity{},
+                            terms::WaterViscousStress{}, terms::PorePressureCoupling{}, terms::DarcyDrag{},
+                            terms::Gravity{});
+  }
 }
 
 struct Profile {
@@ -58,12 +64,17 @@ struct Profile {
   double k0_err = 0;     // max |σ′_h/σ′_v − K₀| / K₀ (deeper than one support radius)
 };
 
-template <class Step>
-void check_rest(const char* label) {
+// The column: `width` across (in x, and z in 3-D), `height` along y, gravity along −y; ghost
+// walls on every side but the top, where the drained plate is.
+template <Assembly A, int Dim>
+void check_rest(const char* label, double height) {
+  using V = Vec<Dim, double>;
   Material mat;
-  const double dd = 0.1, width = 0.4, height = 2.0;
-  const Vec<2, double> gravity(0, -kG);
-  auto m = make_block(mat, dd, Vec<2, double>(0, 0), Vec<2, double>(width, height), true, gravity);
+  const double dd = 0.1, width = 0.4;
+  const V gravity = -kG * V::UnitY();
+  V hi = V::Constant(width);
+  hi[1] = height;
+  auto m = make_block<Dim>(mat, dd, V::Zero(), hi, true, gravity);
   const TaitWater<> eos(kRhoF, mat.sound_speed);
   const double b_tait = kRhoF * mat.sound_speed * mat.sound_speed / 7;
   auto p_tait = [&](double z) { return b_tait * (std::pow(1 + 6 * kRhoF * kG * z / (7 * b_tait), 7.0 / 6.0) - 1); };
@@ -73,30 +84,32 @@ void check_rest(const char* label) {
   const double k0 = nu / (1 - nu);
   // Initial rest state.
   for (index_t i = 0; i < m.soil.owned_size(); ++i) {
-    const double z = height - m.soil.get<field::Position>(i)[1];
+    const double z = height - m.soil.template get<field::Position>(i)[1];
     const double sv = -(1 - kN0) * (kRhoS * kG * z - p_tait(z));
     Mat3<double> s = Mat3<double>::Zero();
     s(0, 0) = s(2, 2) = k0 * sv;
     s(1, 1) = sv;
-    m.soil.get<field::EffectiveStress>(i) = s;
+    m.soil.template get<field::EffectiveStress>(i) = s;
   }
   for (index_t a = 0; a < m.water.owned_size(); ++a) {
-    const double z = height - m.water.get<field::Position>(a)[1];
-    m.water.get<field::Density>(a) = kN0 * eos.density(p_tait(z));
-    m.water.get<field::Pressure>(a) = p_tait(z);
+    const double z = height - m.water.template get<field::Position>(a)[1];
+    m.water.template get<field::Density>(a) = kN0 * eos.density(p_tait(z));
+    m.water.template get<field::Pressure>(a) = p_tait(z);
   }
-  std::vector<WallPlane<2>> walls{{Vec<2, double>(0, 0), Vec<2, double>(1, 0)},
-                                  {Vec<2, double>(width, 0), Vec<2, double>(-1, 0)},
-                                  {Vec<2, double>(0, 0), Vec<2, double>(0, 1)}};
-  Plate<2>::Options top;
-  top.point = Vec<2, double>(0, height);
-  top.normal = Vec<2, double>(0, -1);
-  top.area = width;
+  std::vector<WallPlane<Dim>> walls;
+  for (int d = 0; d < Dim; ++d) {
+    walls.push_back({V::Zero(), V::Unit(d)});
+    if (d != 1) walls.push_back({width * V::Unit(d), -V::Unit(d)});
+  }
+  typename Plate<Dim>::Options top;
+  top.point = height * V::UnitY();
+  top.normal = -V::UnitY();
+  top.area = Dim == 2 ? width : width * width;
   top.contact_distance = 0.5 * dd;
   top.porous = true;
   top.servo = false;
-  top.velocity = Vec<2, double>::Zero();
-  Step step = make_step<Step>(Box(GhostBox<2>(walls, {Plate<2>(top)}, Slip::free)));
+  top.velocity = V::Zero();
+  auto step = make_step<A, Dim>(Box<Dim>(GhostBox<Dim>(walls, {Plate<Dim>(top)}, Slip::free)));
 
   const double reach = m.kernel.support_radius();
   const double z_max = height - 0.5 * dd;
@@ -106,22 +119,25 @@ void check_rest(const char* label) {
     step.evaluate(m);  // pressures of the current state
     Profile pr;
     for (index_t a = 0; a < m.water.owned_size(); ++a) {
-      const double z = height - m.water.get<field::Position>(a)[1];
-      const double p = m.water.get<field::Pressure>(a);
+      const double z = height - m.water.template get<field::Position>(a)[1];
+      const double p = m.water.template get<field::Pressure>(a);
       pr.p_err = std::max(pr.p_err, std::abs(p - gamma_w * z) / p_max);
       pr.p_err_tait = std::max(pr.p_err_tait, std::abs(p - p_tait(z)) / p_max);
     }
     for (index_t i = 0; i < m.soil.owned_size(); ++i) {
-      const double z = height - m.soil.get<field::Position>(i)[1];
-      const auto& s = m.soil.get<field::EffectiveStress>(i);
+      const double z = height - m.soil.template get<field::Position>(i)[1];
+      const auto& s = m.soil.template get<field::EffectiveStress>(i);
       pr.sv_err = std::max(pr.sv_err, std::abs(s(1, 1) + gamma_p * z) / sv_max);
-      if (z > reach) pr.k0_err = std::max(pr.k0_err, std::abs(s(0, 0) / s(1, 1) - k0) / k0);
+      if (z > reach) {
+        pr.k0_err = std::max(pr.k0_err, std::abs(s(0, 0) / s(1, 1) - k0) / k0);
+        pr.k0_err = std::max(pr.k0_err, std::abs(s(2, 2) / s(1, 1) - k0) / k0);  // σ′_zz (plane strain in 2-D)
+      }
     }
     return pr;
   };
-  const std::vector<Vec<2, double>> xs0(m.soil.get<field::Position>().begin(), m.soil.get<field::Position>().end());
-  const std::vector<Vec<2, double>> xw0(m.water.get<field::Position>().begin(), m.water.get<field::Position>().end());
-  const std::vector<double> p0(m.water.get<field::Pressure>().begin(), m.water.get<field::Pressure>().end());
+  const std::vector<V> xs0(m.soil.template get<field::Position>().begin(), m.soil.template get<field::Position>().end());
+  const std::vector<V> xw0(m.water.template get<field::Position>().begin(), m.water.template get<field::Position>().end());
+  const std::vector<double> p0(m.water.template get<field::Pressure>().begin(), m.water.template get<field::Pressure>().end());
 
   const double dt = step.time_step(m).dt;
   const double c_u = std::sqrt((mat.p_wave_modulus() + kRhoF * mat.sound_speed * mat.sound_speed / kN0) /
@@ -131,54 +147,57 @@ void check_rest(const char* label) {
   const Profile start = profile();
   Profile early;
   std::vector<double> p_early;
-  std::vector<Vec<2, double>> xs_early, xw_early;
+  std::vector<V> xs_early, xw_early;
   while (m.time < transits * transit) {
     step.step(m, dt);
     if (p_early.empty() && m.time >= 0.25 * transits * transit) {
       early = profile();
-      p_early.assign(m.water.get<field::Pressure>().begin(), m.water.get<field::Pressure>().end());
-      xs_early.assign(m.soil.get<field::Position>().begin(), m.soil.get<field::Position>().end());
-      xw_early.assign(m.water.get<field::Position>().begin(), m.water.get<field::Position>().end());
+      p_early.assign(m.water.template get<field::Pressure>().begin(), m.water.template get<field::Pressure>().end());
+      xs_early.assign(m.soil.template get<field::Position>().begin(), m.soil.template get<field::Position>().end());
+      xw_early.assign(m.water.template get<field::Position>().begin(), m.water.template get<field::Position>().end());
     }
   }
   const Profile late = profile();
   REQUIRE(m.water.owned_size() == xw0.size());  // no water left through the plate
   double drift_p = 0;
   for (index_t a = 0; a < m.water.owned_size(); ++a)
-    drift_p = std::max(drift_p, std::abs(m.water.get<field::Pressure>(a) - p_early[a]) / p_max);
+    drift_p = std::max(drift_p, std::abs(m.water.template get<field::Pressure>(a) - p_early[a]) / p_max);
   // Displacement since the start (the settling into the discrete equilibrium, whose pressure
   // differs from the analytic one by the profile errors above) and since the early snapshot
   // (drift: what must not grow).
   double disp_s = 0, disp_w = 0, drift_x = 0;
   for (index_t i = 0; i < m.soil.owned_size(); ++i) {
-    disp_s = std::max(disp_s, (m.soil.get<field::Position>(i) - xs0[i]).norm());
-    drift_x = std::max(drift_x, (m.soil.get<field::Position>(i) - xs_early[i]).norm());
+    disp_s = std::max(disp_s, (m.soil.template get<field::Position>(i) - xs0[i]).norm());
+    drift_x = std::max(drift_x, (m.soil.template get<field::Position>(i) - xs_early[i]).norm());
   }
   for (index_t a = 0; a < m.water.owned_size(); ++a) {
-    disp_w = std::max(disp_w, (m.water.get<field::Position>(a) - xw0[a]).norm());
-    drift_x = std::max(drift_x, (m.water.get<field::Position>(a) - xw_early[a]).norm());
+    disp_w = std::max(disp_w, (m.water.template get<field::Position>(a) - xw0[a]).norm());
+    drift_x = std::max(drift_x, (m.water.template get<field::Position>(a) - xw_early[a]).norm());
   }
   const double disp = std::max(disp_s, disp_w);
   // Scale of a displacement that would matter: the self-weight settlement of the column were
   // its weight not carried by the initial stress, s = γ′ H²/(2M).
   const double settle_scale = gamma_p * height * height / (2 * mat.p_wave_modulus());
-  // The water's scale: the displacement that changes its pressure by the 1 % of p_max allowed
-  // above, compressing the pore water of the column (stiffness K_f/n) by 1 % of p_max: the
-  // water settling into the discrete equilibrium moves this much, the skeleton far less.
+  // Each phase settles into the discrete equilibrium, whose pressure and stress differ from the
+  // analytic profiles by the errors checked above (≤ 1 %). The displacement that changes them by
+  // that 1 % over the column: for the pore water (stiffness K_f/n) 0.01 p_max H n/K_f, for the
+  // skeleton (constrained modulus M) 0.01 σ′_max H/M. Larger displacements would mean motion
+  // beyond what the profile checks allow.
   const double k_f = kRhoF * mat.sound_speed * mat.sound_speed;
   const double water_scale = 0.01 * p_max * height * kN0 / k_f;
+  const double soil_scale = 0.01 * sv_max * height / mat.p_wave_modulus();
   std::printf("[rest] %s: %d transits (%.4g s): p vs gamma_w z: start %.3f %%, early %.3f %%, late %.3f %% of max p "
               "(vs compressible Tait profile: late %.3f %%); sigma'_v vs -gamma' z: early %.3f %%, late %.3f %% of max; "
               "K0 ratio: late %.3f %%; p drift early->late %.3f %% of max p; max displacement %.3e m = %.3f x "
-              "gamma' H^2/(2M) (soil %.3e m, water %.3e m = %.3f x the water's 1 %% scale), early->late %.3e m\n",
+              "gamma' H^2/(2M) (soil %.3e m = %.3f x its 1 %% scale, water %.3e m = %.3f x its 1 %% scale), early->late %.3e m\n",
               label, transits, m.time, 100 * start.p_err, 100 * early.p_err, 100 * late.p_err, 100 * late.p_err_tait,
               100 * early.sv_err, 100 * late.sv_err, 100 * late.k0_err, 100 * drift_p, disp, disp / settle_scale,
-              disp_s, disp_w, disp_w / water_scale, drift_x);
+              disp_s, disp_s / soil_scale, disp_w, disp_w / water_scale, drift_x);
   CHECK(late.p_err <= 0.01);
   CHECK(late.sv_err <= 0.01);
   CHECK(late.k0_err <= 0.05);
   CHECK(drift_p <= 0.01);
-  CHECK(disp_s <= 0.01 * settle_scale);
+  CHECK(disp_s <= soil_scale);
   CHECK(disp_w <= water_scale);
 }
 
@@ -186,7 +205,7 @@ void check_rest(const char* label) {
 
 TEST_CASE("the ghost walls and a drained plate keep a saturated column at hydrostatic and geostatic rest",
           "[boundary][rest][gravity]") {
-  check_rest<HandlerStep>("boundary handlers");
+  check_rest<Assembly::handlers, 2>("2-D, boundary handlers", 2.0);
 }
 
 // With every term of the paper's assembly: δ-SPH diffuses the non-hydrostatic density, with
@@ -195,5 +214,12 @@ TEST_CASE("the ghost walls and a drained plate keep a saturated column at hydros
 // 0.53 % pressure drift after 10 transits, displacements 15 times the handlers' own.
 TEST_CASE("the paper's assembly keeps a saturated column at hydrostatic and geostatic rest in a walled box",
           "[boundary][rest][gravity]") {
-  check_rest<PaperStep>("paper assembly");
+  check_rest<Assembly::paper, 2>("2-D, paper assembly", 2.0);
+}
+
+// The same in 3-D (a 0.4 × 0.4 m column, 1 m deep to keep it cheap): ghost walls on four sides
+// and the bottom, with edge and corner images, and the drained plate as a plane.
+TEST_CASE("3-D: the paper's assembly keeps a saturated column at hydrostatic and geostatic rest",
+          "[boundary][rest][gravity][3d]") {
+  check_rest<Assembly::paper, 3>("3-D, paper assembly", 1.0);
 }

@@ -340,22 +340,29 @@ TEST_CASE("checkpoint interval: 0 (none) or positive", "[scenario]") {
   CHECK(parse_consolidation_scenario(to_toml(s), "rt.toml") == s);
 }
 
-TEST_CASE("non-ASCII text outside strings and comments is refused before toml++ parses it", "[scenario]") {
-  // toml++ 3.3 reaches undefined behaviour on these (fuzz/fuzz_scenario.cpp found it).
+TEST_CASE("toml++ sees only ASCII: non-ASCII text in strings and comments is kept, elsewhere refused", "[scenario]") {
+  // toml++ 3.3 reaches undefined behaviour when it classifies most non-ASCII characters
+  // (fuzz/fuzz_scenario.cpp found it); the reader hands it an ASCII transcription.
   const auto unit = parse_error("[geometry]\nwidth = 20 m\xC2\xB2\n");
   CHECK_THAT(unit, Contains("bad.toml:2:13: TOML syntax error: non-ASCII character U+00B2 outside a string or comment"));
   CHECK_THAT(parse_error("[geometry]\nwidth\xC2\xA7 = 20\n"), Contains("bad.toml:2:6:"));
   CHECK_THAT(parse_error("\xCC\xAA"), Contains("bad.toml:1:1: TOML syntax error: non-ASCII character U+032A"));
   CHECK_THAT(parse_error("\xFF[soil]\n"), Contains("byte 0xFF (not UTF-8 text)"));
-  CHECK_THAT(parse_error("[output]\ndirectory = \"\"\"a\\\n  \xC2\xA7\"\"\"\n"),
-             Contains("bad.toml:3:3:") && Contains("after a line-ending backslash in a multi-line string"));
-  // Allowed where TOML allows it: comments, basic, literal and multi-line strings.
+  CHECK_THAT(parse_error("[output]\ndirectory = \"\xC3\"\n"), Contains("bad.toml:2:14:") && Contains("byte 0xC3"));
+  CHECK_THAT(parse_error("[output]\ndirectory = 'ab\xC3\xA9\n"), Contains("bad.toml:2:16:") && Contains("unterminated"));
+  CHECK_THAT(parse_error("[output]\ndirectory = \"\\\xC3\xA9\"\n"), Contains("bad.toml:2:") && Contains("escape"));
+  // Kept where TOML allows it: comments, basic, literal and multi-line strings, with the value
+  // exactly as written (literal strings keep backslashes and quotes).
+  auto directory = [](const std::string& text) { return parse_consolidation_scenario(text, "ok.toml").output.directory; };
+  const std::string word = "r\xC3\xA9sultats \xCE\x94t \xF0\x9F\x8C\x8A";  // résultats Δt 🌊
+  CHECK(directory("# \xC2\xA7 comment \xC2\xB2\n[output] # \xCE\x94\ndirectory = \"" + word + "\"\n") == word);
+  CHECK(directory("[output]\ndirectory = '" + word + "'\n") == word);
+  CHECK(directory("[output]\ndirectory = 'C:\\d \"" + word + "\"'\n") == "C:\\d \"" + word + "\"");
+  CHECK(directory("[output]\ndirectory = \"\"\"" + word + "\"\"\"\n") == word);
+  CHECK(directory("[output]\ndirectory = \'\'\'\n" + word + "\'\'\'\'\'\n") == word + "\'\'");
+  CHECK(directory("[output]\ndirectory = \"\"\"a\\\n  \xC2\xA7\"\"\"\n") == "a\xC2\xA7");  // toml++ issue #190
   ConsolidationScenario s;
-  s.output.directory = "r\xC3\xA9sultats \xCE\x94t";
-  const std::string text = "# \xC2\xA7 comment \xC2\xB2\n[output] # \xCE\x94\ndirectory = \"r\xC3\xA9sultats \xCE\x94t\"\n";
-  CHECK(parse_consolidation_scenario(text, "ok.toml") == s);
-  CHECK(parse_consolidation_scenario("[output]\ndirectory = 'r\xC3\xA9sultats \xCE\x94t'\n", "ok.toml") == s);
-  CHECK(parse_consolidation_scenario("[output]\ndirectory = \"\"\"r\xC3\xA9sultats \xCE\x94t\"\"\"\n", "ok.toml") == s);
+  s.output.directory = word;
   CHECK(parse_consolidation_scenario(to_toml(s), "rt.toml") == s);
 }
 

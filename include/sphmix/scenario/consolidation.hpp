@@ -548,127 +548,188 @@ void read_into(std::string_view source, const toml::node& n, const std::string& 
 
 namespace detail::scenario {
 
-/// Rejects, before toml++ sees them, the inputs on which toml++ 3.3 (Debian 12's) reaches
-/// undefined behaviour: its is_non_ascii_horizontal_whitespace hits TOML_UNREACHABLE for most
-/// non-ASCII code points (toml++ issues #190, #295; found by fuzz/fuzz_scenario.cpp). It is
-/// asked about every character where whitespace may stand: between tokens, after a bare key or
-/// a value, and in a multi-line basic string right after a backslash or a line-ending
-/// backslash's run of whitespace. TOML allows non-ASCII characters only in strings and
-/// comments, so outside them this rejects invalid input a little earlier with the same kind of
-/// message; the multi-line-string case is valid TOML, rejected with the \u workaround named.
-inline void check_toml_text(std::string_view text, std::string_view source) {
-  enum class In { code, comment, basic, literal, ml_basic, ml_literal };
+/// The TOML text with every non-ASCII character made ASCII, so that toml++ never classifies a
+/// non-ASCII code point: toml++ 3.3 (Debian 12's) reaches TOML_UNREACHABLE (undefined
+/// behaviour) in is_non_ascii_horizontal_whitespace for most of them wherever whitespace may
+/// stand, and its parser asks in places that depend on its own state (toml++ issues #190,
+/// #295; found by fuzz/fuzz_scenario.cpp). Pure ASCII input cannot reach that code.
+///  - in a basic string (also multi-line) a character becomes its \u or \U escape: the same
+///    string value;
+///  - a literal string that holds one becomes the equivalent basic string (backslashes and
+///    quotes escaped): the same value;
+///  - in a comment it becomes '?' (comments are ignored);
+///  - anywhere else, or as a byte that is not UTF-8, it is refused with file:line:column: TOML
+///    allows non-ASCII characters only in strings and comments, so that input is invalid anyway.
+/// Line numbers are kept; columns after a rewritten string on the same line shift in toml++'s
+/// messages. For invalid TOML this scanner may place strings differently from toml++; its
+/// output is ASCII all the same, so toml++ then reports a syntax error, safely.
+inline std::string ascii_toml(std::string_view text, std::string_view source) {
+  enum class In { code, comment, basic, ml_basic };
   In in = In::code;
   std::size_t line = 1, column = 1;
-  auto fail = [&](std::size_t at, const std::string& where) {
-    const auto b0 = static_cast<unsigned char>(text[at]);
-    // The code point, if the bytes are well-formed UTF-8, for the message and the workaround.
-    std::uint32_t cp = 0;
-    std::size_t len = b0 >= 0xF0 ? 4 : b0 >= 0xE0 ? 3 : b0 >= 0xC0 ? 2 : 0;
-    if (len > 0 && at + len <= text.size()) {
-      cp = b0 & (0x7F >> len);
-      for (std::size_t k = 1; k < len; ++k) {
-        const auto b = static_cast<unsigned char>(text[at + k]);
-        if ((b & 0xC0) != 0x80) len = 0;
-        cp = (cp << 6) | (b & 0x3F);
-      }
-    } else {
-      len = 0;
+  std::string out;
+  out.reserve(text.size() + text.size() / 8);
+  // The code point starting at text[i] and its length in bytes (0: not well-formed UTF-8).
+  auto decode = [&](std::size_t i, std::uint32_t& cp) -> std::size_t {
+    const auto b0 = static_cast<unsigned char>(text[i]);
+    if (b0 < 0x80) {
+      cp = b0;
+      return 1;
     }
-    std::array<char, 16> hex{};
-    std::string what;
-    if (len > 0) {
-      std::snprintf(hex.data(), hex.size(), "U+%04X", static_cast<unsigned>(cp));
-      what = "non-ASCII character " + std::string(hex.data());
+    const std::size_t len = b0 >= 0xF8 ? 0 : b0 >= 0xF0 ? 4 : b0 >= 0xE0 ? 3 : b0 >= 0xC2 ? 2 : 0;
+    if (len == 0 || i + len > text.size()) return 0;
+    cp = b0 & (0x7FU >> len);
+    for (std::size_t k = 1; k < len; ++k) {
+      const auto b = static_cast<unsigned char>(text[i + k]);
+      if ((b & 0xC0) != 0x80) return 0;
+      cp = (cp << 6) | (b & 0x3FU);
+    }
+    const std::uint32_t min = len == 2 ? 0x80 : len == 3 ? 0x800 : 0x10000;
+    if (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return 0;  // overlong, surrogate
+    return len;
+  };
+  auto fail = [&](std::size_t i, const std::string& where) {
+    std::uint32_t cp = 0;
+    std::array<char, 24> what{};
+    if (decode(i, cp) > 0) {
+      std::snprintf(what.data(), what.size(), "character U+%04X", static_cast<unsigned>(cp));
     } else {
-      std::snprintf(hex.data(), hex.size(), "0x%02X", static_cast<unsigned>(b0));
-      what = "byte " + std::string(hex.data()) + " (not UTF-8 text)";
+      std::snprintf(what.data(), what.size(), "byte 0x%02X", static_cast<unsigned>(static_cast<unsigned char>(text[i])));
     }
     throw ScenarioError(std::string(source) + ":" + std::to_string(line) + ":" + std::to_string(column) +
-                        ": TOML syntax error: " + what + " " + where);
+                        ": TOML syntax error: non-ASCII " + what.data() + " " + where);
+  };
+  auto escape = [&](std::uint32_t cp) {
+    std::array<char, 16> e{};
+    std::snprintf(e.data(), e.size(), cp > 0xFFFF ? "\\U%08X" : "\\u%04X", static_cast<unsigned>(cp));
+    out += e.data();
   };
   auto starts = [&](std::size_t i, std::string_view s) { return text.substr(i, s.size()) == s; };
-  for (std::size_t i = 0; i < text.size(); ++i) {
+  // Copies one character (all its bytes) at i, advancing i past it and the line/column count.
+  auto step = [&](std::size_t& i, std::size_t len) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+    i += len;
+  };
+  std::size_t i = 0;
+  while (i < text.size()) {
     const char c = text[i];
-    const auto u = static_cast<unsigned char>(c);
-    auto advance_column = [&](std::size_t k) {
-      if (text[k] == '\n') {
-        ++line;
-        column = 1;
-      } else if ((static_cast<unsigned char>(text[k]) & 0xC0) != 0x80) {
-        ++column;  // columns count characters, not UTF-8 continuation bytes
-      }
-    };
+    std::uint32_t cp = 0;
+    const std::size_t len = decode(i, cp);
+    if (len == 0) fail(i, "(not UTF-8 text)");
+    if (cp >= 0x80 && in == In::code) fail(i, "outside a string or comment (TOML allows them only there)");
     switch (in) {
       case In::code:
         if (c == '#') {
           in = In::comment;
         } else if (starts(i, "\"\"\"")) {
+          out += "\"\"";
+          step(i, 1);
+          step(i, 1);
           in = In::ml_basic;
-          advance_column(i++);
-          advance_column(i++);
         } else if (c == '"') {
           in = In::basic;
-        } else if (starts(i, "'''")) {
-          in = In::ml_literal;
-          advance_column(i++);
-          advance_column(i++);
         } else if (c == '\'') {
-          in = In::literal;
-        } else if (u >= 0x80) {
-          fail(i, "outside a string or comment (TOML allows them only in strings and comments)");
+          // A literal string ('...' or '''...'''): verbatim when ASCII, else as a basic string.
+          const bool ml = starts(i, "'''");
+          const std::size_t open = ml ? 3 : 1;
+          std::size_t end = i + open;  // index of the closing quote(s)
+          std::size_t first_non_ascii = text.size();
+          while (end < text.size() && !(ml ? starts(end, "'''") : (text[end] == '\'' || text[end] == '\n'))) {
+            if (static_cast<unsigned char>(text[end]) >= 0x80 && first_non_ascii == text.size()) first_non_ascii = end;
+            ++end;
+          }
+          const bool terminated = ml ? end < text.size() : end < text.size() && text[end] == '\'';
+          std::size_t close = end;  // closing run: up to two extra quotes belong to a '''string
+          if (terminated) {
+            close = end + (ml ? 3 : 1);
+            for (int k = 0; ml && k < 2 && close < text.size() && text[close] == '\''; ++k) ++close;
+          }
+          const std::size_t content_end = ml && terminated ? close - 3 : end;
+          if (first_non_ascii == text.size()) {
+            while (i < close) step(i, (out += text[i], 1));  // ASCII: verbatim
+            continue;
+          }
+          if (!terminated) {
+            while (i < first_non_ascii) step(i, 1);  // for the column of the message
+            fail(i, "in an unterminated literal string");
+          }
+          out += ml ? "\"\"\"" : "\"";
+          for (int k = 0; k < int(open); ++k) step(i, 1);
+          while (i < content_end) {
+            std::uint32_t q = 0;
+            const std::size_t n = decode(i, q);
+            if (n == 0) fail(i, "(not UTF-8 text)");
+            if (q >= 0x80) {
+              escape(q);
+            } else if (text[i] == '\\' || text[i] == '"') {
+              out += '\\';
+              out += text[i];
+            } else {
+              out += text[i];
+            }
+            step(i, n);
+          }
+          out += ml ? "\"\"\"" : "\"";
+          while (i < close) step(i, 1);
+          continue;
         }
         break;
       case In::comment:
         if (c == '\n') in = In::code;
+        if (cp >= 0x80) {
+          out += '?';  // one character for one: columns stay
+          step(i, len);
+          continue;
+        }
         break;
       case In::basic:
-        if (c == '\\' && i + 1 < text.size() && text[i + 1] != '\n') {
-          advance_column(i++);  // the escaped character cannot end the string
-        } else if (c == '"' || c == '\n') {
-          in = In::code;
-        }
-        break;
-      case In::literal:
-        if (c == '\'' || c == '\n') in = In::code;
-        break;
       case In::ml_basic:
-        if (c == '\\' && i + 1 < text.size()) {
-          advance_column(i++);
-          const auto next = static_cast<unsigned char>(text[i]);
-          if (next >= 0x80) fail(i, "right after a backslash in a multi-line string");
-          if (next == ' ' || next == '\t' || next == '\r' || next == '\n') {
-            // A line-ending backslash: the whitespace up to the next text is trimmed.
-            while (i + 1 < text.size() && (text[i + 1] == ' ' || text[i + 1] == '\t' || text[i + 1] == '\r' ||
-                                           text[i + 1] == '\n')) {
-              advance_column(i++);
-            }
-            if (i + 1 < text.size() && static_cast<unsigned char>(text[i + 1]) >= 0x80) {
-              advance_column(i++);
-              fail(i,
-                   "after a line-ending backslash in a multi-line string (toml++ 3.3 mishandles it; write "
-                   "it as a \\u escape)");
-            }
-          }
-        } else if (starts(i, "\"\"\"")) {
-          in = In::code;
-          advance_column(i++);
-          advance_column(i++);
-          // Up to two more quotes belong to the string ("""a""""" ends with a quote).
-          for (int k = 0; k < 2 && i + 1 < text.size() && text[i + 1] == '"'; ++k) advance_column(i++);
+        if (cp >= 0x80) {
+          escape(cp);
+          step(i, len);
+          continue;
         }
-        break;
-      case In::ml_literal:
-        if (starts(i, "'''")) {
+        if (c == '\\' && i + 1 < text.size()) {
+          out += c;
+          step(i, 1);
+          std::uint32_t next = 0;
+          const std::size_t n = decode(i, next);
+          if (n == 0) fail(i, "(not UTF-8 text)");
+          if (next >= 0x80) {
+            out += '?';  // "\é" is no escape sequence: still invalid, as ASCII
+            step(i, n);
+            continue;
+          }
+          if (in == In::basic && text[i] == '\n') {
+            in = In::code;  // unterminated: toml++ reports it
+          }
+          out += text[i];
+          step(i, 1);
+          continue;
+        }
+        if (in == In::basic && (c == '"' || c == '\n')) {
           in = In::code;
-          advance_column(i++);
-          advance_column(i++);
-          for (int k = 0; k < 2 && i + 1 < text.size() && text[i + 1] == '\''; ++k) advance_column(i++);
+        } else if (in == In::ml_basic && starts(i, "\"\"\"")) {
+          in = In::code;
+          out += "\"\"";
+          step(i, 1);
+          step(i, 1);
+          for (int k = 0; k < 2 && i + 1 < text.size() && text[i + 1] == '"'; ++k) {
+            out += '"';
+            step(i, 1);
+          }
         }
         break;
     }
-    advance_column(i);
+    out += c;
+    step(i, 1);
   }
+  return out;
 }
 
 }  // namespace detail::scenario
@@ -677,17 +738,17 @@ inline void check_toml_text(std::string_view text, std::string_view source) {
 /// Missing keys keep the paper's defaults; the result is validated.
 inline ConsolidationScenario parse_consolidation_scenario(std::string_view text, std::string_view source_name) {
   using namespace detail::scenario;
-  check_toml_text(text, source_name);
+  const std::string ascii = ascii_toml(text, source_name);
   toml::table root;
 #if TOML_EXCEPTIONS
   try {
-    root = toml::parse(text, source_name);
+    root = toml::parse(ascii, source_name);
   } catch (const toml::parse_error& e) {
     throw ScenarioError(location(source_name, e.source()) + ": TOML syntax error: " + std::string(e.description()));
   }
 #else
   {
-    toml::parse_result res = toml::parse(text, source_name);
+    toml::parse_result res = toml::parse(ascii, source_name);
     if (!res) {
       throw ScenarioError(location(source_name, res.error().source()) +
                           ": TOML syntax error: " + std::string(res.error().description()));
@@ -793,19 +854,20 @@ inline std::string scenario_key_location(const std::filesystem::path& file, std:
   std::ifstream in(file, std::ios::binary);
   std::ostringstream text;
   text << in.rdbuf();
+  std::string ascii;
   try {
-    detail::scenario::check_toml_text(text.str(), file.string());
+    ascii = detail::scenario::ascii_toml(text.str(), file.string());
   } catch (const ScenarioError&) {
     return file.string();
   }
 #if TOML_EXCEPTIONS
   try {
-    const toml::table root = toml::parse(text.str(), file.string());
+    const toml::table root = toml::parse(ascii, file.string());
     if (const toml::node* n = toml::at_path(root, key).node()) return detail::scenario::location(file.string(), n->source());
   } catch (const toml::parse_error&) {
   }
 #else
-  toml::parse_result res = toml::parse(text.str(), file.string());
+  toml::parse_result res = toml::parse(ascii, file.string());
   if (res) {
     if (const toml::node* n = toml::at_path(res.table(), key).node()) {
       return detail::scenario::location(file.string(), n->source());

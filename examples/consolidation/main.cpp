@@ -41,6 +41,26 @@ using namespace sphmix;
 
 namespace {
 
+// A finite number > 0 (CLI11's PositiveNumber prints the whole range of double on failure).
+const CLI::Validator positive{[](std::string& text) -> std::string {
+                                double v = 0;
+                                std::istringstream in(text);
+                                if (!(in >> v) || !(in >> std::ws).eof() || !(v > 0) || !std::isfinite(v)) {
+                                  return "'" + text + "' is outside the allowed range (0, inf)";
+                                }
+                                return {};
+                              },
+                              "POSITIVE"};
+const CLI::Validator non_negative{[](std::string& text) -> std::string {
+                                    double v = 0;
+                                    std::istringstream in(text);
+                                    if (!(in >> v) || !(in >> std::ws).eof() || !(v >= 0) || !std::isfinite(v)) {
+                                      return "'" + text + "' is outside the allowed range [0, inf)";
+                                    }
+                                    return {};
+                                  },
+                                  "NON-NEGATIVE"};
+
 constexpr int kBadInput = 2;
 constexpr int kRunFailed = 3;
 constexpr int kInterrupted = 4;
@@ -160,9 +180,20 @@ std::uint64_t scenario_hash(const ConsolidationScenario& s) { return fnv1a64(res
 int run(const Options& opt) {
   // ---- scenario --------------------------------------------------------------------------
   ConsolidationScenario s = opt.scenario.empty() ? ConsolidationScenario{} : read_consolidation_scenario(opt.scenario);
+  // Command-line overrides, remembered by key for messages about the values they set.
+  std::vector<std::pair<std::string, std::string>> overrides;  // (key, "--option value")
+  auto override_text = [](const char* option, double v) {
+    return std::string(option) + " " + detail::scenario::format_number(v);
+  };
   if (!opt.output.empty()) s.output.directory = opt.output;
-  if (opt.spacing > 0) s.geometry.spacing = opt.spacing;
-  if (opt.end_time > 0) s.numerics.end_time = opt.end_time;
+  if (opt.spacing > 0) {
+    s.geometry.spacing = opt.spacing;
+    overrides.emplace_back("geometry.spacing", override_text("--spacing", opt.spacing));
+  }
+  if (opt.end_time > 0) {
+    s.numerics.end_time = opt.end_time;
+    overrides.emplace_back("numerics.end_time", override_text("--end-time", opt.end_time));
+  }
   if (opt.threads >= 0) s.numerics.threads = opt.threads;
   if (opt.checkpoint_interval >= 0) s.output.checkpoint_interval = opt.checkpoint_interval;
   // Keep only the output times the shortened run reaches.
@@ -173,9 +204,14 @@ int run(const Options& opt) {
   // Checks after the overrides, and against the stability limit: point into the file where it
   // sets the key.
   auto located = [&](const ScenarioError& e) {
-    const std::string where =
+    std::string where =
         opt.scenario.empty() ? std::string("built-in scenario") : scenario_key_location(opt.scenario, e.key());
-    return ScenarioError(where + ": " + e.what(), e.key());
+    std::string also;
+    for (const auto& [key, text] : overrides) {
+      if (key == e.key()) where = "command line (" + text + ")";
+      also += (also.empty() ? " (command-line overrides: " : ", ") + text;
+    }
+    return ScenarioError(where + ": " + e.what() + (also.empty() ? "" : also + ")"), e.key());
   };
   try {
     validate(s);
@@ -566,12 +602,10 @@ int main(int argc, char** argv) {
   app.add_option("scenario", opt.scenario, "TOML scenario file (default: the paper's case, built in)")
       ->check(CLI::ExistingFile);
   app.add_option("-o,--output", opt.output, "Output directory (overrides output.directory)");
-  app.add_option("--spacing", opt.spacing, "Particle spacing in m (overrides geometry.spacing)")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--end-time", opt.end_time, "Simulated time in s (overrides numerics.end_time)")
-      ->check(CLI::PositiveNumber);
+  app.add_option("--spacing", opt.spacing, "Particle spacing in m (overrides geometry.spacing)")->check(positive);
+  app.add_option("--end-time", opt.end_time, "Simulated time in s (overrides numerics.end_time)")->check(positive);
   app.add_option("--threads", opt.threads, "OpenMP threads, 0 = all (overrides numerics.threads)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative);
   app.add_flag("!--no-plots", opt.plots, "Do not run gnuplot for the PNG figures");
   app.add_flag("!--no-vtu", opt.vtu, "Do not write VTU snapshots");
   app.add_flag("-q,--quiet", opt.quiet, "No progress lines");
@@ -580,7 +614,7 @@ int main(int argc, char** argv) {
   app.add_option("--checkpoint-interval", opt.checkpoint_interval,
                  "Simulated seconds between checkpoints (OUTPUT/checkpoint.ckpt), 0 = none "
                  "(overrides output.checkpoint_interval)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative);
   app.add_option("--restart", opt.restart,
                  "Continue from this checkpoint (same scenario and overrides; results are bit-identical to an "
                  "uninterrupted run)")

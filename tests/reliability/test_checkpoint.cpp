@@ -6,7 +6,10 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <fstream>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -43,6 +46,9 @@ void require_same_plate(const Plate<2>::State& a, const Plate<2>::State& b) {
   CHECK(a.stress == b.stress);
   CHECK(a.removed_mass == b.removed_mass);
   CHECK(a.max_penetration == b.max_penetration);
+  CHECK(a.contact_sizes == b.contact_sizes);
+  CHECK(a.soil_contact == b.soil_contact);
+  CHECK(a.water_contact == b.water_contact);
   REQUIRE(a.history.size() == b.history.size());
   bool same = true;
   for (std::size_t k = 0; k < a.history.size(); ++k) {
@@ -56,42 +62,61 @@ void require_same_plate(const Plate<2>::State& a, const Plate<2>::State& b) {
 
 constexpr long kTotal = 360;
 
-// The uninterrupted reference, computed once.
-Run& reference() {
-  static Run r = [] {
-    Run run(sphmix_test::coarse_scenario());
-    run.advance(kTotal);
-    return run;
-  }();
-  return r;
+// Variant 0: the paper's case (free-slip walls, frictionless plate). Variant 1: no-slip walls
+// and plate friction 0.5, so that the plate's tangential contact rows (carried into the next
+// step's predictor) are not zero and must be restored too.
+ConsolidationScenario variant(int k) {
+  ConsolidationScenario s = sphmix_test::coarse_scenario();
+  if (k == 1) {
+    s.walls.slip = Slip::none;
+    s.load.friction = 0.5;
+  }
+  return s;
+}
+
+// The uninterrupted reference of each variant, computed once.
+Run& reference(int k = 0) {
+  static std::map<int, std::unique_ptr<Run>> runs;
+  auto& r = runs[k];
+  if (!r) {
+    r = std::make_unique<Run>(variant(k));
+    r->advance(kTotal);
+  }
+  return *r;
 }
 
 }  // namespace
 
 TEST_CASE("a restarted run continues bit for bit, servo drained plate included", "[checkpoint][restart]") {
-  Run& a = reference();
+  const int k = GENERATE(0, 1);
+  Run& a = reference(k);
   // The run must exercise what is restored: the servo has moved the plate, water has drained
   // through it (after step 171: after the first checkpoint, before the others) and the load
-  // is close to σ.
+  // is close to σ; with friction, the contact rows have a tangential part.
   REQUIRE(a.plate().displacement() > 0);
   REQUIRE(a.plate().removed_water_mass() > 0);
   REQUIRE(a.plate().measured_stress() > 0.5 * a.s.load.stress);
+  if (k == 1) {
+    const auto rows = a.plate().state().soil_contact;
+    REQUIRE_FALSE(rows.empty());
+    REQUIRE(std::any_of(rows.begin(), rows.end(), [](const auto& row) { return row.second[0] != 0.0; }));
+  }
 
   // Checkpoints right after an extra evaluation (step 150), in the middle of a Verlet-list
   // period (step 173), and just before the end (step 359).
   const long at = GENERATE(150L, 173L, kTotal - 1);
-  Run b(sphmix_test::coarse_scenario());
+  Run b(variant(k));
   b.advance(at);
   const double removed_at_checkpoint = b.plate().removed_water_mass();
   const std::string bytes = b.checkpoint();
 
-  Run c(sphmix_test::coarse_scenario());  // a fresh process, in effect
+  Run c(variant(k));  // a fresh process, in effect
   c.restore(bytes);
   REQUIRE(c.steps == at);
   REQUIRE(c.m.time == b.m.time);
   c.advance(kTotal - at);
 
-  INFO("checkpoint after step " << at);
+  INFO("variant " << k << ", checkpoint after step " << at);
   CHECK(c.m.time == a.m.time);
   CHECK(first_difference(a.m.soil, c.m.soil) == "");
   CHECK(first_difference(a.m.water, c.m.water) == "");

@@ -527,7 +527,8 @@ void load_mixture(const CheckpointReader& r, M& m) {
   }
 }
 
-/// A plate's running state (Plate::State) as sections "<name>.*".
+/// A plate's running state (Plate::State: position, motion, measurements, history and last
+/// step's contact rows, which the next step's predictor uses) as sections "<name>.*".
 template <int Dim, class T>
 void save_plate(CheckpointWriter& w, std::string_view name, const typename Plate<Dim, T>::State& s) {
   const std::string p = std::string(name) + ".";
@@ -543,6 +544,20 @@ void save_plate(CheckpointWriter& w, std::string_view name, const typename Plate
   history.reserve(5 * s.history.size());
   for (const auto& h : s.history) history.insert(history.end(), {h.time, h.stress, h.target, h.displacement, h.velocity});
   w.put_array(p + "history", history);
+  auto contact = [&](const std::string& what, const auto& rows) {
+    std::vector<std::uint64_t> index;
+    std::vector<Vec<Dim, T>> value;
+    for (const auto& [i, v] : rows) {
+      index.push_back(static_cast<std::uint64_t>(i));
+      value.push_back(v);
+    }
+    w.put_array(p + what + ".index", index);
+    w.put_array(p + what + ".value", value);
+  };
+  contact("soil_contact", s.soil_contact);
+  contact("water_contact", s.water_contact);
+  w.put(p + "contact_sizes.soil", static_cast<std::uint64_t>(s.contact_sizes.first));
+  w.put(p + "contact_sizes.water", static_cast<std::uint64_t>(s.contact_sizes.second));
 }
 
 template <int Dim, class T>
@@ -561,6 +576,16 @@ typename Plate<Dim, T>::State load_plate(const CheckpointReader& r, std::string_
   if (h.size() % 5 != 0) r.fail("section '" + p + "history' does not hold whole records of 5 values");
   s.history.reserve(h.size() / 5);
   for (std::size_t k = 0; k < h.size(); k += 5) s.history.push_back({h[k], h[k + 1], h[k + 2], h[k + 3], h[k + 4]});
+  auto contact = [&](const std::string& what, auto& rows) {
+    const auto index = r.get_array<std::uint64_t>(p + what + ".index");
+    const auto value = r.get_array<Vec<Dim, T>>(p + what + ".value", index.size());
+    rows.clear();
+    for (std::size_t k = 0; k < index.size(); ++k) rows.emplace_back(static_cast<index_t>(index[k]), value[k]);
+  };
+  contact("soil_contact", s.soil_contact);
+  contact("water_contact", s.water_contact);
+  s.contact_sizes = {static_cast<index_t>(r.get<std::uint64_t>(p + "contact_sizes.soil")),
+                     static_cast<index_t>(r.get<std::uint64_t>(p + "contact_sizes.water"))};
   return s;
 }
 

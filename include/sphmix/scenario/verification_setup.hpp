@@ -110,6 +110,14 @@ inline MixtureConstants mixture_constants(const ConsolidationScenario& s, double
 /// (B = ρ̃₀ c_f²/7), ≈ γ_w z; the skeleton carries the rest of the weight,
 /// σ′_v = −(1 − n)(ρ̃_s g z − p(z)) ≈ −γ′ z, and σ′_h = K₀ σ′_v in every horizontal direction
 /// (in plane strain σ′_zz is horizontal too). Uses the mixture's gravity.
+///
+/// The water particles stay on their lattice, so their masses are scaled with the density
+/// (m = ρ_f V with V the lattice volume they had): the volumes m/ρ_f then still tile the
+/// space. Raising the density alone (masses of the uncompressed water) leaves volumes that
+/// shrink with depth by ρ̃₀/ρ̃(p) (1 % at 10 m for c_f = 97.5 m/s) on a lattice that does not:
+/// the SPH pressure gradient then returns ρ̃₀ g instead of ρ̃(p) g, and the coupling's ½(L_i + L_a)
+/// V_a is short by half that, a net downward force on the water of ≈ p ∇ρ̃/ρ̃ (100 N/m³ at 10 m
+/// depth, 3 % of its weight) that drove a steady downward seepage and a growing pressure drift.
 template <class M>
 void set_geostatic_state(M& m, double top, double k0) {
   constexpr int D = M::dim;
@@ -129,7 +137,10 @@ void set_geostatic_state(M& m, double top, double k0) {
   for (index_t a = 0; a < m.water.owned_size(); ++a) {
     const double z = top - m.water.template get<field::Position>(a)[D - 1];
     const double n = m.water.template get<field::Porosity>(a);
-    m.water.template get<field::Density>(a) = n * m.water_eos.density(p_of(z));
+    auto& rho = m.water.template get<field::Density>(a);
+    const double volume = m.water.template get<field::Mass>(a) / rho;
+    rho = n * m.water_eos.density(p_of(z));
+    m.water.template get<field::Mass>(a) = rho * volume;
     m.water.template get<field::Pressure>(a) = p_of(z);
   }
 }

@@ -63,8 +63,8 @@ inline double slope(const std::vector<double>& x, const std::vector<double>& y) 
 
 /// Mass-weighted mean velocity of the owned soil particles.
 template <class M>
-Vec<2, double> mean_soil_velocity(const M& m) {
-  Vec<2, double> p = Vec<2, double>::Zero();
+Vec<M::dim, double> mean_soil_velocity(const M& m) {
+  Vec<M::dim, double> p = Vec<M::dim, double>::Zero();
   double mass = 0;
   for (index_t i = 0; i < m.soil.owned_size(); ++i) {
     p += m.soil.template get<field::Mass>(i) * m.soil.template get<field::Velocity>(i);

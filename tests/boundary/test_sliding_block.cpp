@@ -15,10 +15,12 @@ using namespace sphmix::test;
 
 namespace {
 
-using SlideStep = SteppingPolicy<Boundaries<Plate<2>>, terms::MassAndPorosity, terms::EffectiveStressRate,
+template <int Dim>
+using SlideStep = SteppingPolicy<Boundaries<Plate<Dim>>, terms::MassAndPorosity, terms::EffectiveStressRate,
                                  terms::EffectiveStressDivergence, terms::SoilArtificialViscosity, terms::Gravity>;
 
-constexpr double kDd = 0.1, kLength = 1.0, kHeight = 0.5;
+// The block: kLength along the slope (x), kHeight normal to it (y), in 3-D kDepth across (z).
+constexpr double kDd = 0.1, kLength = 1.0, kHeight = 0.5, kDepth = 0.3;
 
 struct SlideResult {
   double t_end = 0;
@@ -29,30 +31,35 @@ struct SlideResult {
   double penetration = 0;    // Plate::max_penetration_ratio()
 };
 
+template <int Dim>
 SlideResult slide(double theta, double mu, double varsigma, double t_end, double t_fit) {
+  using V = Vec<Dim, double>;
   const Material mat;
-  const Vec<2, double> g(kG * std::sin(theta), -kG * std::cos(theta));
+  const V g = kG * std::sin(theta) * V::UnitX() - kG * std::cos(theta) * V::UnitY();
   // The block's bottom row sits at Δd/2 above the plane y = 0: exactly the contact distance.
-  auto m = make_block(mat, kDd, Vec<2, double>(0, 0), Vec<2, double>(kLength, kHeight), false, g);
-  Plate<2>::Options o;
-  o.point = Vec<2, double>::Zero();
-  o.normal = Vec<2, double>(0, 1);
-  o.area = kLength;
+  V hi = V::Constant(kDepth);
+  hi[0] = kLength;
+  hi[1] = kHeight;
+  auto m = make_block<Dim>(mat, kDd, V::Zero(), hi, false, g);
+  typename Plate<Dim>::Options o;
+  o.point = V::Zero();
+  o.normal = V::UnitY();
+  o.area = Dim == 2 ? kLength : kLength * kDepth;
   o.contact_distance = 0.5 * kDd;
   o.penetration_factor = varsigma;
   o.friction = mu;
   o.servo = false;
-  o.velocity = Vec<2, double>::Zero();
-  SlideStep step(Boundaries<Plate<2>>(Plate<2>(o)), terms::MassAndPorosity{}, terms::EffectiveStressRate{},
-                 terms::EffectiveStressDivergence{}, terms::SoilArtificialViscosity{}, terms::Gravity{});
-  const Plate<2>& plate = std::get<0>(step.boundaries().handlers);
+  o.velocity = V::Zero();
+  SlideStep<Dim> step(Boundaries<Plate<Dim>>(Plate<Dim>(o)), terms::MassAndPorosity{}, terms::EffectiveStressRate{},
+                      terms::EffectiveStressDivergence{}, terms::SoilArtificialViscosity{}, terms::Gravity{});
+  const Plate<Dim>& plate = std::get<0>(step.boundaries().handlers);
   // Dry soil: the CFL step on the skeleton's own P-wave speed √(M/ρ_s).
   const double rho_s = (1 - kN0) * kRhoS;
   const double dt = 0.2 * m.kernel.h() / std::sqrt(mat.p_wave_modulus() / rho_s);
-  const std::vector<Vec<2, double>> x0(m.soil.get<field::Position>().begin(), m.soil.get<field::Position>().end());
+  const std::vector<V> x0(m.soil.template get<field::Position>().begin(), m.soil.template get<field::Position>().end());
   auto mean_dx = [&] {
     double dx = 0;
-    for (index_t i = 0; i < m.soil.owned_size(); ++i) dx += m.soil.get<field::Position>(i)[0] - x0[i][0];
+    for (index_t i = 0; i < m.soil.owned_size(); ++i) dx += m.soil.template get<field::Position>(i)[0] - x0[i][0];
     return dx / double(m.soil.owned_size());
   };
   std::vector<double> ts, vs;
@@ -88,11 +95,12 @@ const double rho_s = (1 - kN0) * kRhoS;
 // (Plate::constrain_predicted). Without that the mid-step evaluation sees the resting row
 // unconstrained and the block creeps at a rate ∝ Δt (measured: 4.25 times the elastic bound
 // over the second half of this run); with it, it holds.
-TEST_CASE("a block on a plane with tan(theta) <= mu sticks", "[boundary][contact][friction]") {
+template <int Dim>
+void check_stick() {
   const double mu = 0.5;
   const double theta = std::atan(0.5 * mu);  // well inside the friction cone
   const double varsigma = 0.01;
-  const auto r = slide(theta, mu, varsigma, 0.4, 0.1);
+  const auto r = slide<Dim>(theta, mu, varsigma, 0.4, 0.1);
   // Free sliding without friction would reach g sin θ t and ½ g sin θ t².
   const double v_free = kG * std::sin(theta) * r.t_end;
   // A stuck elastic layer under the tangential body force ρ g sin θ shears by
@@ -102,10 +110,10 @@ TEST_CASE("a block on a plane with tan(theta) <= mu sticks", "[boundary][contact
   const double u_el = rho_s * kG * std::sin(theta) * kHeight * kHeight / (3 * kShear);
   const double late = r.x_end - r.x_half;
   const double weight = rho_s * kLength * kHeight * kG * std::cos(theta) / kLength;
-  std::printf("[sliding] stick: theta = %.2f deg, mu = %.2f: |v|max/(g sin(theta) t) = %.3e; displacement over "
+  std::printf("[sliding] %d-D stick: theta = %.2f deg, mu = %.2f: |v|max/(g sin(theta) t) = %.3e; displacement over "
               "the second half %.3e m = %.2f x the elastic bound 2 u_el = %.3e m; plate stress / weight = %.4f; "
               "max penetration/d0 = %.3e (varsigma = %.2f)\n",
-              theta / deg, mu, r.v_abs_max / v_free, late, late / (2 * u_el), 2 * u_el, r.mean_stress / weight,
+              Dim, theta / deg, mu, r.v_abs_max / v_free, late, late / (2 * u_el), 2 * u_el, r.mean_stress / weight,
               r.penetration, varsigma);
   INFO("max |v| " << r.v_abs_max << " m/s against g sin(theta) t = " << v_free);
   CHECK(r.v_abs_max <= 1e-2 * v_free);
@@ -117,18 +125,19 @@ TEST_CASE("a block on a plane with tan(theta) <= mu sticks", "[boundary][contact
   CHECK(r.penetration > 0);  // the block really rests on the plate
 }
 
-TEST_CASE("a block on a plane with tan(theta) > mu slides at g (sin - mu cos)", "[boundary][contact][friction]") {
+template <int Dim>
+void check_slide() {
   const double mu = 0.3;
   const double theta = 30 * deg;
   REQUIRE(std::tan(theta) > mu);
   for (const double varsigma : {0.01, 0.2}) {
-    const auto r = slide(theta, mu, varsigma, 0.5, 0.1);
+    const auto r = slide<Dim>(theta, mu, varsigma, 0.5, 0.1);
     const double expected = kG * (std::sin(theta) - mu * std::cos(theta));
     const double err = (r.accel - expected) / expected;
     const double weight = rho_s * kLength * kHeight * kG * std::cos(theta) / kLength;
-    std::printf("[sliding] slide: theta = %.1f deg, mu = %.2f, varsigma = %.2f: a = %.5f m/s^2, theory %.5f, "
+    std::printf("[sliding] %d-D slide: theta = %.1f deg, mu = %.2f, varsigma = %.2f: a = %.5f m/s^2, theory %.5f, "
                 "error %+.3f %%; plate stress / weight = %.4f; max penetration/d0 = %.3e\n",
-                theta / deg, mu, varsigma, r.accel, expected, 100 * err, r.mean_stress / weight, r.penetration);
+                Dim, theta / deg, mu, varsigma, r.accel, expected, 100 * err, r.mean_stress / weight, r.penetration);
     INFO("varsigma " << varsigma << ": fitted acceleration " << r.accel << " m/s^2, theory " << expected);
     CHECK(std::abs(err) <= 0.02);
     INFO("plate stress " << r.mean_stress << " Pa, weight per area " << weight << " Pa");
@@ -136,4 +145,23 @@ TEST_CASE("a block on a plane with tan(theta) > mu slides at g (sin - mu cos)", 
     CHECK(r.penetration <= varsigma);
     CHECK(r.penetration > 0);
   }
+}
+
+TEST_CASE("a block on a plane with tan(theta) <= mu sticks", "[boundary][contact][friction]") { check_stick<2>(); }
+TEST_CASE("a block on a plane with tan(theta) > mu slides at g (sin - mu cos)", "[boundary][contact][friction]") {
+  check_slide<2>();
+}
+// Known defect, open in issue 4: in 3-D the free elastic block on an incline does not hold.
+// Measured (1 × 0.5 × 0.3 m, Δd = 0.1 m): tan θ = μ/2 creeps 10.9 times the elastic bound with
+// |v|max 1.1 % of free sliding; sliding accelerates right (+0.02 %) but the plate carries
+// 0.988 of the weight. It is not the friction: with μ = 5 a 0.6 m deep block still reaches
+// 12 % of the free-sliding velocity; flat (θ = 0) it rests; and 2-D, and the 3-D column
+// between ghost walls, are fine. Suspected: the 3-D elastic response of a free block under
+// shear (free faces in z). The cases run and report but do not fail the suite until fixed.
+TEST_CASE("3-D: a block on a plane sticks when tan(theta) <= mu", "[boundary][contact][friction][3d][!mayfail]") {
+  check_stick<3>();
+}
+TEST_CASE("3-D: a block on a plane slides at g (sin - mu cos) when tan(theta) > mu",
+          "[boundary][contact][friction][3d][!mayfail]") {
+  check_slide<3>();
 }

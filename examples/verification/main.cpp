@@ -6,6 +6,7 @@
 //   verification step-load [--spacing 0.25] [--periods 10] [--integrator verlet] -o DIR
 //   verification geostatic [--spacing 0.25] [--consolidation-time 5] -o DIR
 //   verification seepage   [--gradient 0.5] [--relative] [--hold-skeleton] -o DIR
+//   verification oedometer-3d [--spacing 0.5] [--width 2] [--end-time 10] -o DIR
 //
 // Materials and numerics come from a consolidation scenario file (`--materials FILE.toml`,
 // default: the paper's values), so every case can be rerun with other soils or water.
@@ -13,6 +14,7 @@
 #include <sphmix/io/atomic_file.hpp>
 #include <sphmix/io/csv.hpp>
 #include <sphmix/scenario/geostatic.hpp>
+#include <sphmix/scenario/oedometer3d.hpp>
 #include <sphmix/scenario/seepage.hpp>
 #include <sphmix/scenario/step_load.hpp>
 
@@ -219,6 +221,64 @@ int seepage(const Common& c, const SeepageOptions& o) {
   return 0;
 }
 
+// ---- 3-D oedometer ----------------------------------------------------------------------
+
+struct OedometerOptions {
+  double width = 2.0;
+  double end_time = 10.0;
+};
+
+int oedometer3d(const Common& c, const OedometerOptions& o) {
+  Oedometer3DCase oc;
+  oc.base = materials(c);
+  oc.base.geometry.width = o.width;
+  oc.end_time = o.end_time;
+  oc.profile_times.clear();
+  for (double t : {0.1, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0})
+    if (t <= o.end_time + 1e-9) oc.profile_times.push_back(t);
+  const fs::path out = c.output;
+  fs::create_directories(out);
+  std::printf("3-D oedometer: %g m x %g m x %g m column, dd = %g m, %g s\n", o.width, o.width, oc.base.geometry.height,
+              oc.base.geometry.spacing, o.end_time);
+  const Oedometer3DResult r = run_oedometer3d(oc, progress_line);
+  CsvWriter csv(out / "profiles.csv", {"time_s", "depth_m", "p_pa", "p_biot_pa"});
+  for (const auto& p : r.profiles)
+    for (std::size_t j = 0; j < p.depth.size(); ++j) csv.add_row({p.time, p.depth[j], p.p[j], p.p_ref[j]});
+  csv.write();
+  CsvWriter plate(out / "plate.csv", {"time_s", "plate_stress_pa", "plate_displacement_m"});
+  for (const auto& x : r.history) plate.add_row({x[0], x[1], x[2]});
+  plate.write();
+  std::ostringstream sum;
+  sum << "soil_particles = " << r.soil_particles << "\nwater_particles = " << r.water_particles << "\n";
+  for (const auto& p : r.profiles) sum << "error_t" << p.time << " = " << p.worst << "\n";
+  sum << "worst_late = " << r.worst_late << "\nworst_late_time_s = " << r.worst_late_time
+      << "\nsettlement_m = " << r.settlement << "\nsettlement_biot_m = " << r.settlement_ref
+      << "\nsettlement_error = " << r.settlement / r.settlement_ref - 1 << "\noutflow_m3 = " << r.outflow
+      << "\noutflow_over_settlement_volume = " << r.outflow / (r.settlement * o.width * o.width)
+      << "\nplate_stress_end_pa = " << r.history.back()[1] << "\ndt_s = " << r.dt << "\nsteps = " << r.steps
+      << "\nwall_s = " << r.wall_seconds << "\n";
+  write_file_atomically(out / "summary.txt", sum.str());
+  std::printf("%s", sum.str().c_str());
+  std::ostringstream g;
+  g << "set datafile separator ','\nset terminal pngcairo size 900,700 font ',11'\nset output 'profiles.png'\n"
+    << "set title '3-D oedometer (" << o.width << " m x " << o.width << " m column, dd = " << oc.base.geometry.spacing
+    << " m): pore pressure on the axis, SPH (points) vs 1-D Biot (lines)'\n"
+    << "set xlabel 'pore pressure [kPa]'\nset ylabel 'depth [m]'\nset yrange [*:*] reverse\nset key outside\nplot ";
+  for (std::size_t k = 0; k < r.profiles.size(); ++k) {
+    const double t = r.profiles[k].time;
+    g << (k ? ", " : "") << "'profiles.csv' using ($1>" << t - 1e-3 << " && $1<" << t + 1e-3
+      << " ? $3/1e3 : 1/0):2 skip 1 with points pt 7 lc " << k + 1 << " title 't = " << t << " s', '' using ($1>"
+      << t - 1e-3 << " && $1<" << t + 1e-3 << " ? $4/1e3 : 1/0):2 skip 1 with lines lc " << k + 1 << " notitle";
+  }
+  g << "\n";
+  run_gnuplot(out, g.str(), c.plots);
+  if (c.check && r.worst_late > 0.05) {
+    std::fprintf(stderr, "oedometer-3d: pore pressure error above 5 %% of the load for t >= 0.5 s\n");
+    return kRunFailed;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -256,6 +316,12 @@ int main(int argc, char** argv) {
   seep->add_flag("--relative", sp.relative, "The gradient is a multiple of i_c");
   seep->add_option("--end-time", sp.end_time, "Simulated time [s]")->check(CLI::PositiveNumber);
   seep->add_flag("--hold-skeleton", sp.hold, "Kinematically fixed skeleton");
+  OedometerOptions oe;
+  auto* oed = app.add_subcommand("oedometer-3d", "The consolidation case in a 3-D column (free-slip walls, servo porous "
+                                                 "Plate<3>) against 1-D Biot");
+  common(oed);
+  oed->add_option("--width", oe.width, "Side of the square cross-section [m]")->check(CLI::PositiveNumber);
+  oed->add_option("--end-time", oe.end_time, "Simulated time [s]")->check(CLI::PositiveNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -266,6 +332,7 @@ int main(int argc, char** argv) {
     if (*step) return step_load(c, sl);
     if (*gsub) return geostatic(c, geo);
     if (*seep) return seepage(c, sp);
+    if (*oed) return oedometer3d(c, oe);
   } catch (const ScenarioError& e) {
     std::fprintf(stderr, "verification: bad input: %s\n", e.what());
     return kBadInput;

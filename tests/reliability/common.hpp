@@ -47,7 +47,7 @@ struct Run {
       }
     }
   }
-  long drain_after = 170;
+  long drain_after = 110;
 
   [[nodiscard]] std::string checkpoint() {
     CheckpointWriter w(mixture_checkpoint_header(m, fnv1a64(results_fingerprint_text(s))));

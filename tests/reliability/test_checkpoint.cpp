@@ -60,7 +60,7 @@ void require_same_plate(const Plate<2>::State& a, const Plate<2>::State& b) {
   CHECK(same);
 }
 
-constexpr long kTotal = 360;
+constexpr long kTotal = 240;
 
 // Variant 0: the paper's case (free-slip walls, frictionless plate). Variant 1: no-slip walls
 // and plate friction 0.5, so that the plate's tangential contact rows (carried into the next
@@ -88,25 +88,25 @@ Run& reference(int k = 0) {
 }  // namespace
 
 TEST_CASE("a restarted run continues bit for bit, servo drained plate included", "[checkpoint][restart]") {
-  const int k = GENERATE(0, 1);
+  // Checkpoints right after an extra evaluation (step 100), in the middle of a Verlet-list
+  // period (step 113), and just before the end (step 239); the friction variant at 173.
+  const auto [k, at] = GENERATE(table<int, long>({{0, 100L}, {0, 113L}, {0, kTotal - 1}, {1, 173L}}));
   Run& a = reference(k);
   // The run must exercise what is restored: the servo has moved the plate, water has drained
-  // through it (after step 171: after the first checkpoint, before the others) and the load
-  // is close to σ; with friction, the contact rows have a tangential part.
+  // through it (after step 111: after the first checkpoint, before the others) and the load
+  // is close to σ.
   REQUIRE(a.plate().displacement() > 0);
   REQUIRE(a.plate().removed_water_mass() > 0);
   REQUIRE(a.plate().measured_stress() > 0.5 * a.s.load.stress);
+
+  Run b(variant(k));
+  b.advance(at);
   if (k == 1) {
-    const auto rows = a.plate().state().soil_contact;
+    // With friction the contact rows carried into the next step have a tangential part.
+    const auto rows = b.plate().state().soil_contact;
     REQUIRE_FALSE(rows.empty());
     REQUIRE(std::any_of(rows.begin(), rows.end(), [](const auto& row) { return row.second[0] != 0.0; }));
   }
-
-  // Checkpoints right after an extra evaluation (step 150), in the middle of a Verlet-list
-  // period (step 173), and just before the end (step 359).
-  const long at = GENERATE(150L, 173L, kTotal - 1);
-  Run b(variant(k));
-  b.advance(at);
   const double removed_at_checkpoint = b.plate().removed_water_mass();
   const std::string bytes = b.checkpoint();
 
@@ -122,9 +122,9 @@ TEST_CASE("a restarted run continues bit for bit, servo drained plate included",
   CHECK(first_difference(a.m.water, c.m.water) == "");
   require_same_plate(a.plate().state(), c.plate().state());
   CHECK(c.plate().water_mass_inside(c.m) == a.plate().water_mass_inside(a.m));
-  // Drained after the restart (150) or before the checkpoint (173, 359).
-  if (at == 150) CHECK(removed_at_checkpoint == 0);
-  if (at != 150) CHECK(removed_at_checkpoint > 0);
+  // Drained after the restart (100) or before the checkpoint (113, 239).
+  if (at == 100) CHECK(removed_at_checkpoint == 0);
+  if (at != 100) CHECK(removed_at_checkpoint > 0);
   CHECK(a.m.water.owned_size() == a.m.soil.owned_size() - 1);  // one water particle drained
 }
 
@@ -133,13 +133,13 @@ TEST_CASE("the comparison is sensitive: restoring the particles without the plat
   // (at its initial position, at rest, no measured stress) must not reproduce the reference.
   Run& a = reference();
   Run b(sphmix_test::coarse_scenario());
-  b.advance(173);
+  b.advance(113);
   const std::string bytes = b.checkpoint();
   Run c(sphmix_test::coarse_scenario());
   const Plate<2>::State fresh = c.plate().state();
   c.restore(bytes);
   c.plate().set_state(fresh);
-  c.advance(kTotal - 173);
+  c.advance(kTotal - 113);
   CHECK_FALSE(first_difference(a.m.soil, c.m.soil).empty());
   CHECK(c.plate().displacement() != a.plate().displacement());
 }

@@ -13,6 +13,8 @@
 #include <sphmix/parallel/for_each.hpp>
 
 #include <algorithm>
+#include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace sphmix {
@@ -31,39 +33,26 @@ class PairList {
   };
 
   /// Finds the neighbours of the first `count` targets (Dim × N positions) in `search`.
-  /// One search pass: the targets are cut into one contiguous chunk per thread, each chunk
-  /// collects its pairs in its own buffer, and the buffers are concatenated in chunk order,
-  /// so the result does not depend on the thread count.
+  /// Two passes: the first counts each target's neighbours, the second writes them straight
+  /// into their place in the list (in parallel, each target in search order), so the list is
+  /// the same for any thread count and no second copy of it is ever held (at 10⁶ particles a
+  /// 3-D list takes gigabytes).
   template <SmoothingKernel K, NeighbourSearch S>
   void build(const K& kernel, const S& search, const std::vector<Vec<Dim, T>>& targets, index_t count) {
+    linked_ = false;
     offset_.assign(count + 1, 0);
-    const index_t chunks = std::max<index_t>(1, std::min<index_t>(static_cast<index_t>(max_threads()), count));
-    chunk_.resize(chunks);
-    parallel_for(chunks, [&](index_t c) {
-      const index_t b = count * c / chunks;
-      const index_t e = count * (c + 1) / chunks;
-      auto& buf = chunk_[c];
-      buf.clear();
-      for (index_t i = b; i < e; ++i) {
-        search.for_each_neighbour(targets[i], [&](index_t j, const Vec<Dim, T>& xij, T r) {
-          buf.push_back(Pair{j, r, kernel.value(r), xij, kernel.gradient(xij, r)});  // 0 beyond 2h
-        });
-        offset_[i + 1] = buf.size();  // cumulative within the chunk, fixed up below
-      }
+    parallel_for(count, [&](index_t i) {
+      index_t c = 0;
+      search.for_each_neighbour(targets[i], [&c](index_t, const Vec<Dim, T>&, T) { ++c; });
+      offset_[i + 1] = c;
     });
-    // Chunk-local cumulative counts → global offsets.
-    index_t base = 0;
-    std::vector<index_t> chunk_base(chunks);
-    for (index_t c = 0; c < chunks; ++c) {
-      chunk_base[c] = base;
-      base += chunk_[c].size();
-    }
-    pairs_.resize(base);
-    parallel_for(chunks, [&](index_t c) {
-      const index_t b = count * c / chunks;
-      const index_t e = count * (c + 1) / chunks;
-      for (index_t i = b; i < e; ++i) offset_[i + 1] += chunk_base[c];
-      std::copy(chunk_[c].begin(), chunk_[c].end(), pairs_.begin() + static_cast<std::ptrdiff_t>(chunk_base[c]));
+    for (index_t i = 0; i < count; ++i) offset_[i + 1] += offset_[i];
+    pairs_.resize(offset_[count]);
+    parallel_for(count, [&](index_t i) {
+      Pair* out = pairs_.data() + offset_[i];
+      search.for_each_neighbour(targets[i], [&](index_t j, const Vec<Dim, T>& xij, T r) {
+        *out++ = Pair{j, r, kernel.value(r), xij, kernel.gradient(xij, r)};  // 0 beyond 2h
+      });
     });
   }
 
@@ -71,22 +60,53 @@ class PairList {
   /// same targets and sources (same indices). Pairs that have moved beyond the support get
   /// W = 0 and ∇W = 0, so a list built with a search radius of support + skin stays exact
   /// until some pair has closed in by more than the skin (Verlet lists).
+  /// When targets and sources are the same vector (a phase with itself), each pair (i, j) whose
+  /// reverse (j, i) is also in the list is computed once and the reverse copied with x_ij and
+  /// ∇W negated: x_j − x_i = −(x_i − x_j) exactly in floating point, |x_ij| and W are the same,
+  /// and (W′/r)(−x_ij) = −(W′/r)x_ij, so the values are bit for bit those of the full
+  /// computation, for half the square roots and divisions.
   template <SmoothingKernel K>
   void refresh(const K& kernel, const std::vector<Vec<Dim, T>>& targets, const std::vector<Vec<Dim, T>>& sources) {
     const index_t n = this->targets();
+    auto compute = [&](index_t i, Pair& p) {
+      p.xij = targets[i] - sources[p.j];
+      p.r = p.xij.norm();
+      p.w = kernel.value(p.r);
+      p.grad = kernel.gradient(p.xij, p.r);
+    };
+    if (&targets != &sources || !link_reverse()) {
+      parallel_for(n, [&](index_t i) {
+        for (index_t k = offset_[i]; k < offset_[i + 1]; ++k) compute(i, pairs_[k]);
+      });
+      return;
+    }
+    // First every pair that is not the copy of its reverse, then the copies (another row's
+    // pairs, so only after the first pass has finished).
     parallel_for(n, [&](index_t i) {
       for (index_t k = offset_[i]; k < offset_[i + 1]; ++k) {
+        if (reverse_[k] == kNoReverse || k <= reverse_[k]) compute(i, pairs_[k]);
+      }
+    });
+    parallel_for(n, [&](index_t i) {
+      for (index_t k = offset_[i]; k < offset_[i + 1]; ++k) {
+        if (reverse_[k] == kNoReverse || k <= reverse_[k]) continue;
+        const Pair& q = pairs_[reverse_[k]];
         Pair& p = pairs_[k];
-        p.xij = targets[i] - sources[p.j];
-        p.r = p.xij.norm();
-        p.w = kernel.value(p.r);
-        p.grad = kernel.gradient(p.xij, p.r);
+        p.xij = -q.xij;
+        p.r = q.r;
+        p.w = q.w;
+        p.grad = -q.grad;
       }
     });
   }
 
   [[nodiscard]] index_t targets() const { return offset_.empty() ? 0 : offset_.size() - 1; }
   [[nodiscard]] index_t size() const { return pairs_.size(); }
+  /// Bytes held (capacities of the offsets and the pairs).
+  [[nodiscard]] std::size_t memory_bytes() const {
+    return offset_.capacity() * sizeof(index_t) + pairs_.capacity() * sizeof(Pair) +
+           reverse_.capacity() * sizeof(std::uint32_t);
+  }
 
   /// Pairs of target i are entries [begin(i), end(i)) of the list, for terms that keep
   /// per-pair values of their own in arrays of size().
@@ -102,9 +122,40 @@ class PairList {
   }
 
  private:
+  static constexpr std::uint32_t kNoReverse = std::numeric_limits<std::uint32_t>::max();
+
+  // For a list of a set with itself (sources = targets, the first targets() of them owned):
+  // where in the list the reverse of each pair is, or kNoReverse (the source is not a target,
+  // e.g. a halo particle). Made once per build, on the first refresh that can use it. Returns
+  // false when the list is too long for 32-bit positions (then every pair is computed).
+  bool link_reverse() {
+    if (linked_) return true;
+    if (pairs_.size() >= kNoReverse) return false;
+    const index_t n = targets();
+    reverse_.resize(pairs_.size());
+    parallel_for(n, [&](index_t i) {
+      for (index_t k = offset_[i]; k < offset_[i + 1]; ++k) {
+        const index_t j = pairs_[k].j;
+        std::uint32_t rev = kNoReverse;
+        if (j < n) {
+          for (index_t q = offset_[j]; q < offset_[j + 1]; ++q) {
+            if (pairs_[q].j == i) {
+              rev = static_cast<std::uint32_t>(q);
+              break;
+            }
+          }
+        }
+        reverse_[k] = rev;
+      }
+    });
+    linked_ = true;
+    return true;
+  }
+
   std::vector<index_t> offset_;
   std::vector<Pair> pairs_;
-  std::vector<std::vector<Pair>> chunk_;  // per-thread build buffers, kept to reuse capacity
+  std::vector<std::uint32_t> reverse_;
+  bool linked_ = false;
 };
 
 }  // namespace sphmix

@@ -3,11 +3,13 @@
 /// Parallel loops. With OpenMP enabled, iterations are split statically between threads;
 /// without it they run in order. Every sphmix loop is a *gather*: iteration i writes only the
 /// entries of particle i, summing its own neighbours in a fixed order, so results are
-/// bit-for-bit identical for any thread count.
+/// bit-for-bit identical for any thread count (and whether a loop runs serially or not).
 
 #include <sphmix/core/types.hpp>
 
+#include <algorithm>
 #include <cstddef>
+#include <vector>
 
 #if defined(_OPENMP)
 #include <omp.h>
@@ -15,17 +17,12 @@
 
 namespace sphmix {
 
-/// Calls f(i) for i in [0, n), in parallel when OpenMP is on. f must only write state owned by i.
-template <class F>
-void parallel_for(index_t n, F&& f) {
-  const auto count = static_cast<std::ptrdiff_t>(n);
-#if defined(_OPENMP)
-#pragma omp parallel for schedule(static)
-#endif
-  for (std::ptrdiff_t i = 0; i < count; ++i) {
-    f(static_cast<index_t>(i));
-  }
-}
+/// Loops with fewer iterations than this run on the calling thread: starting and joining an
+/// OpenMP team costs a few microseconds, more than a few hundred particles' neighbour sums
+/// gain from a second thread (docs/performance.md, "The full two-phase step").
+inline constexpr index_t kParallelMin = 256;
+/// The same for loops that do only a few operations per particle (copies, kicks, drifts).
+inline constexpr index_t kParallelMinCheap = 16384;
 
 /// Number of threads parallel_for will use.
 inline int max_threads() {
@@ -34,6 +31,46 @@ inline int max_threads() {
 #else
   return 1;
 #endif
+}
+
+/// Calls f(i) for i in [0, n), in parallel when OpenMP is on and n ≥ `min_parallel`.
+/// f must only write state owned by i.
+template <class F>
+void parallel_for(index_t n, F&& f, index_t min_parallel = kParallelMin) {
+  const auto count = static_cast<std::ptrdiff_t>(n);
+#if defined(_OPENMP)
+  if (n >= min_parallel && omp_get_max_threads() > 1 && !omp_in_parallel()) {
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < count; ++i) {
+      f(static_cast<index_t>(i));
+    }
+    return;
+  }
+#else
+  (void)min_parallel;
+#endif
+  for (std::ptrdiff_t i = 0; i < count; ++i) {
+    f(static_cast<index_t>(i));
+  }
+}
+
+/// max(init, f(0), …, f(n − 1)) with std::max, NaN values of f ignored as std::max(acc, NaN)
+/// ignores them: the result is the largest non-NaN value, whatever the thread count.
+template <class T, class F>
+T parallel_max(index_t n, T init, F&& f) {
+  const index_t chunks = std::max<index_t>(1, std::min<index_t>(static_cast<index_t>(max_threads()), n / kParallelMinCheap));
+  std::vector<T> part(chunks, init);
+  parallel_for(
+      chunks,
+      [&](index_t c) {
+        T acc = init;
+        for (index_t i = n * c / chunks; i < n * (c + 1) / chunks; ++i) acc = std::max(acc, T(f(i)));
+        part[c] = acc;
+      },
+      2);
+  T out = init;
+  for (const T& v : part) out = std::max(out, v);
+  return out;
 }
 
 /// Sets the number of threads for later parallel loops (no effect without OpenMP).

@@ -79,7 +79,19 @@ struct Mixture {
   std::vector<T> soil_volume, water_volume;    ///< m/ρ, owned + halo
   std::vector<mat> soil_correction, water_correction;  ///< L_i, owned + halo
   std::vector<Mat3<T>> soil_vel_grad;          ///< corrected ∇v_s (3 × 3), owned
+  std::vector<mat> water_vel_grad;             ///< corrected ∇v_f, owned
   std::vector<T> soil_div, water_div;          ///< corrected ∇·v, owned
+
+  /// Workspace the terms borrow within one accumulate call (per-particle values of the current
+  /// evaluation), kept here so that its capacity is reused instead of allocated every call.
+  /// Contents are meaningless outside the call that filled them.
+  struct Scratch {
+    std::vector<T> scalar_a, scalar_b;
+    std::vector<vec> vec_a, vec_b;
+    std::vector<mat> mat_a;
+    std::vector<char> flag_a;
+  };
+  Scratch scratch;
 
   // Rates, owned particles. Terms add to them.
   std::vector<vec> soil_acc, water_acc;
@@ -128,9 +140,8 @@ struct Mixture {
                          index_t n_targets, const HaloMap& halo) const {
     if (!rec.valid || rec.source_x.size() != sources.size() || rec.target_x.size() != n_targets) return false;
     if (rec.halo_source != halo.source || rec.halo_planes != halo.planes) return false;
-    T ds = T(0), dt = T(0);
-    for (index_t k = 0; k < sources.size(); ++k) ds = std::max(ds, T((sources[k] - rec.source_x[k]).squaredNorm()));
-    for (index_t k = 0; k < n_targets; ++k) dt = std::max(dt, T((targets[k] - rec.target_x[k]).squaredNorm()));
+    const T ds = parallel_max(sources.size(), T(0), [&](index_t k) { return (sources[k] - rec.source_x[k]).squaredNorm(); });
+    const T dt = parallel_max(n_targets, T(0), [&](index_t k) { return (targets[k] - rec.target_x[k]).squaredNorm(); });
     // A pair's distance changes by at most the sum of its two displacements.
     return std::sqrt(ds) + std::sqrt(dt) < skin;
   }
@@ -214,7 +225,7 @@ struct Mixture {
     const auto& m = set.template get<field::Mass>();
     const auto& rho = set.template get<field::Density>();
     out.resize(set.size());
-    for (index_t i = 0; i < set.size(); ++i) out[i] = m[i] / rho[i];
+    parallel_for(set.size(), [&](index_t i) { out[i] = m[i] / rho[i]; }, kParallelMinCheap);
   }
 
   /// Clears the rate arrays to the owned sizes.
@@ -242,6 +253,7 @@ struct Mixture {
     soil_correction.resize(ns);
     water_correction.resize(nw);
     soil_vel_grad.resize(ns);
+    water_vel_grad.resize(nw);
     soil_div.resize(ns);
     water_div.resize(nw);
     auto invert = [](const mat& moment) {
@@ -267,7 +279,9 @@ struct Mixture {
         g.noalias() += water_volume[pr.j] * (vw[pr.j] - vw[a]) * pr.grad.transpose();
       });
       water_correction[a] = invert(moment);
-      water_div[a] = (g * water_correction[a].transpose()).trace();
+      const mat l = g * water_correction[a].transpose();
+      water_vel_grad[a] = l;
+      water_div[a] = l.trace();
     });
     extend_to_halo(soil_correction, ns, soil_halo);
     extend_to_halo(water_correction, nw, water_halo);

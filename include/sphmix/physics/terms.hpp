@@ -52,7 +52,7 @@ struct MassAndPorosity {
       m.soil_dn[i] += (T(1) - n_s[i]) * m.soil_div[i];
     });
     const auto& rho_w = m.water.template get<field::Density>();
-    parallel_for(m.water.owned_size(), [&](index_t a) { m.water_drho[a] += -rho_w[a] * m.water_div[a]; });
+    parallel_for(m.water.owned_size(), [&](index_t a) { m.water_drho[a] += -rho_w[a] * m.water_div[a]; }, kParallelMinCheap);
   }
 };
 
@@ -90,14 +90,15 @@ struct DensityDiffusion {
     const auto& p = m.water.template get<field::Pressure>();
     const T cf = m.water_eos.sound_speed();
     const vec gh = m.water_eos.reference_density() / (cf * cf) * m.params.gravity;  // ∇ρ̃_H
-    std::vector<T> rt(nall);
+    auto& rt = m.scratch.scalar_b;
+    rt.resize(nall);
     for (index_t a = 0; a < nown; ++a) rt[a] = m.intrinsic_water_density(a) - gh.dot(x[a]);
     for (index_t k = 0; k < m.water_halo.source.size(); ++k) {
       const index_t g = nown + k;
       const bool drained = (m.water_halo.planes[k] & m.permeable_planes) != 0u;
       rt[g] = drained ? rt[m.water_halo.source[k]] : m.water_eos.density(p[g]) - gh.dot(x[g]);
     }
-    std::vector<vec> grad;
+    auto& grad = m.scratch.vec_a;
     if (form == DiffusionForm::antuono) {
       // Renormalised gradient of ρ̃* for owned particles; halo copies take their source's.
       grad.assign(nall, vec::Zero());
@@ -156,15 +157,19 @@ struct EffectiveStressDivergence {
     const auto& ms = m.soil.template get<field::Mass>();
     const auto& rho = m.soil.template get<field::Density>();
     const auto& s = m.soil.template get<field::EffectiveStress>();
+    // σ′/ρ² once per particle (owned and halo) rather than once per pair: the same expression,
+    // so the same bits.
+    auto& sr = m.scratch.mat_a;
+    sr.resize(m.soil.size());
+    parallel_for(m.soil.size(), [&](index_t j) { sr[j] = s[j].template topLeftCorner<D, D>() / (rho[j] * rho[j]); }, kParallelMinCheap);
     parallel_for(m.soil.owned_size(), [&](index_t i) {
-      const Mat<D, T> si = s[i].template topLeftCorner<D, D>() / (rho[i] * rho[i]);
+      const Mat<D, T>& si = sr[i];
       const auto& li = m.soil_correction[i];
       typename M::vec acc = M::vec::Zero();
       m.soil_soil.for_each(i, [&](const auto& pr) {
         const index_t j = pr.j;
-        const Mat<D, T> sj = s[j].template topLeftCorner<D, D>() / (rho[j] * rho[j]);
         const typename M::vec g = T(0.5) * (li + m.soil_correction[j]) * pr.grad;
-        acc.noalias() += ms[j] * (si + sj) * g;
+        acc.noalias() += ms[j] * (si + sr[j]) * g;
       });
       m.soil_acc[i] += acc;
     });
@@ -218,9 +223,14 @@ struct ArtificialViscosity {
         const auto& xij = pr.xij;
         const T r = pr.r;
         if (j == i) return;
-        const T rho_mean = T(0.5) * (rho[i] + rho[j]);
-        const T pi = detail::monaghan_viscosity(typename M::vec(v[i] - v[j]), xij, r, h, speed(rho_mean), rho_mean,
-                                                T(alpha), T(beta));
+        const typename M::vec vij = v[i] - v[j];
+        // Separating pairs have Π = 0: the (soil: square-root) sound speed is only needed for
+        // the others. Π = 0 is still subtracted, so the sum is the same as with every pair.
+        T pi = T(0);
+        if (vij.dot(xij) < T(0)) {
+          const T rho_mean = T(0.5) * (rho[i] + rho[j]);
+          pi = detail::monaghan_viscosity(vij, xij, r, h, speed(rho_mean), rho_mean, T(alpha), T(beta));
+        }
         acc -= mass[j] * pi * pr.grad;
       });
       out[i] += acc;
@@ -253,14 +263,18 @@ struct WaterPressureGradient {
     const auto& mass = m.water.template get<field::Mass>();
     const auto& rho = m.water.template get<field::Density>();
     const auto& p = m.water.template get<field::Pressure>();
+    // p/ρ² once per particle (owned and halo) rather than once per pair: the same bits.
+    auto& pr2 = m.scratch.scalar_a;
+    pr2.resize(m.water.size());
+    parallel_for(m.water.size(), [&](index_t b) { pr2[b] = p[b] / (rho[b] * rho[b]); }, kParallelMinCheap);
     parallel_for(m.water.owned_size(), [&](index_t a) {
-      const T pa = p[a] / (rho[a] * rho[a]);
+      const T pa = pr2[a];
       const auto& la = m.water_correction[a];
       typename M::vec acc = M::vec::Zero();
       m.water_water.for_each(a, [&](const auto& pr) {
         const index_t b = pr.j;
         const typename M::vec g = T(0.5) * (la + m.water_correction[b]) * pr.grad;
-        acc -= mass[b] * (pa + p[b] / (rho[b] * rho[b])) * g;
+        acc -= mass[b] * (pa + pr2[b]) * g;
       });
       m.water_acc[a] += acc;
     });
@@ -316,17 +330,18 @@ struct SoilArtificialStress {
     const auto& rho = m.soil.template get<field::Density>();
     const auto& s = m.soil.template get<field::EffectiveStress>();
     const index_t nall = m.soil.size();
-    std::vector<Mat<D, T>> rt(nall);
-    std::vector<char> active(nall, 0);
-    bool any = false;
-    for (index_t i = 0; i < nall; ++i) {
+    auto& rt = m.scratch.mat_a;
+    auto& active = m.scratch.flag_a;
+    rt.resize(nall);
+    active.assign(nall, 0);
+    parallel_for(nall, [&](index_t i) {
       const Mat<D, T> si = s[i].template topLeftCorner<D, D>();
       rt[i].setZero();
       // Cheap test first: every eigenvalue lies in a Gershgorin disc, so if no disc reaches
       // above zero there is no tensile principal stress and no eigen-solve is needed.
       T gersh = -std::numeric_limits<T>::infinity();
       for (int r = 0; r < D; ++r) gersh = std::max(gersh, si(r, r) + (si.row(r).cwiseAbs().sum() - std::abs(si(r, r))));
-      if (gersh <= T(0)) continue;
+      if (gersh <= T(0)) return;
       Eigen::SelfAdjointEigenSolver<Mat<D, T>> es(si);
       Vec<D, T> rp = Vec<D, T>::Zero();
       for (int k = 0; k < D; ++k) {
@@ -334,9 +349,8 @@ struct SoilArtificialStress {
       }
       rt[i] = es.eigenvectors() * rp.asDiagonal() * es.eigenvectors().transpose();
       active[i] = rp.squaredNorm() > T(0);
-      any = any || active[i];
-    }
-    if (!any) return;
+    });
+    if (std::find(active.begin(), active.end(), char(1)) == active.end()) return;
     const T wdd = m.kernel.value(m.params.spacing);
     const T expo = m.kernel.value(T(0)) / wdd;
     parallel_for(m.soil.owned_size(), [&](index_t i) {
@@ -480,13 +494,20 @@ struct DarcyDrag {
     const auto& mw = m.water.template get<field::Mass>();
     // A held skeleton is infinitely heavy: 1/m_i = 0.
     auto inv_ms = [&](index_t i) { return m.soil_held ? T(0) : T(1) / ms[i]; };
+    // C_i/m_i and C_a/m_a once per particle (the same expressions as per pair: the same bits).
+    rate_s_.resize(m.soil.owned_size());
+    rate_w_.resize(m.water.owned_size());
+    parallel_for(m.soil.owned_size(), [&](index_t i) { rate_s_[i] = total_s_[i] * inv_ms(i); }, kParallelMinCheap);
+    parallel_for(m.water.owned_size(), [&](index_t a) { rate_w_[a] = total_w_[a] / mw[a]; }, kParallelMinCheap);
     auto impulse = [&](index_t i, index_t a, T c) {
-      const T denom = T(1) + dt * (total_s_[i] * inv_ms(i) + total_w_[a] / mw[a]);
+      const T denom = T(1) + dt * (rate_s_[i] + rate_w_[a]);
       return vec(c * dt * (vw[a] - vs[i]) / denom);
     };
     // Gather both sides from the velocities before the update, then apply.
-    std::vector<vec> dv_soil(m.soil.owned_size(), vec::Zero());
-    std::vector<vec> dv_water(m.water.owned_size(), vec::Zero());
+    auto& dv_soil = m.scratch.vec_a;
+    auto& dv_water = m.scratch.vec_b;
+    dv_soil.resize(m.soil.owned_size());
+    dv_water.resize(m.water.owned_size());
     parallel_for(m.soil.owned_size(), [&](index_t i) {
       vec sum = vec::Zero();
       for (index_t k = m.soil_water.begin(i); k < m.soil_water.end(i); ++k) {
@@ -503,8 +524,8 @@ struct DarcyDrag {
       }
       dv_water[a] = -sum / mw[a];
     });
-    for (index_t i = 0; i < vs.size(); ++i) vs[i] += dv_soil[i];
-    for (index_t a = 0; a < vw.size(); ++a) vw[a] += dv_water[a];
+    parallel_for(vs.size(), [&](index_t i) { vs[i] += dv_soil[i]; }, kParallelMinCheap);
+    parallel_for(vw.size(), [&](index_t a) { vw[a] += dv_water[a]; }, kParallelMinCheap);
   }
 
   /// Explicit stability limit 2/β (infinite for the implicit treatment).
@@ -530,8 +551,10 @@ struct DarcyDrag {
     const auto& nw = m.water.template get<field::Porosity>();
     const index_t ns = m.soil.owned_size();
     const index_t na = m.water.owned_size();
-    sum_s_.assign(ns, T(0));
-    sum_w_.assign(na, T(0));
+    // Every entry read later is written first (the loops below, and c_ only where the other
+    // particle is owned, which is also the only place it is read): no zero fill.
+    sum_s_.resize(ns);
+    sum_w_.resize(na);
     parallel_for(ns, [&](index_t i) {
       T s = T(0);
       m.soil_water.for_each(i, [&](const auto& pr) {
@@ -550,10 +573,10 @@ struct DarcyDrag {
     auto coef = [&](index_t i, index_t a, T w) {
       return m.soil_volume[i] * m.water_volume[a] * nw[a] * nw[a] * gw * w * T(2) / (sum_s_[i] + sum_w_[a]);
     };
-    c_soil_.assign(m.soil_water.size(), T(0));
-    c_water_.assign(m.water_soil.size(), T(0));
-    total_s_.assign(ns, T(0));
-    total_w_.assign(na, T(0));
+    c_soil_.resize(m.soil_water.size());
+    c_water_.resize(m.water_soil.size());
+    total_s_.resize(ns);
+    total_w_.resize(na);
     parallel_for(ns, [&](index_t i) {
       T total = T(0);
       for (index_t k = m.soil_water.begin(i); k < m.soil_water.end(i); ++k) {
@@ -573,7 +596,7 @@ struct DarcyDrag {
   }
 
   // Workspace of the current evaluation (mutable: a term is a value policy, this is scratch).
-  mutable std::vector<double> sum_s_, sum_w_, total_s_, total_w_, c_soil_, c_water_;
+  mutable std::vector<double> sum_s_, sum_w_, total_s_, total_w_, c_soil_, c_water_, rate_s_, rate_w_;
 };
 
 /// Newtonian viscous stress of the water (eq. 24–25), τ = μ_f (L + Lᵀ − ⅔ tr L I), and its
@@ -586,19 +609,15 @@ struct WaterViscousStress {
     using T = typename M::scalar_type;
     constexpr int D = M::dim;
     using mat = Mat<D, T>;
-    const auto& v = m.water.template get<field::Velocity>();
     const auto& mass = m.water.template get<field::Mass>();
     const auto& rho = m.water.template get<field::Density>();
     const auto& n = m.water.template get<field::Porosity>();
     const T mu = m.params.water_viscosity;
-    std::vector<mat> tau(m.water.size(), mat::Zero());
+    // L = ∇v_a is Mixture::update_kinematics' (the same corrected sum, computed once there).
+    auto& tau = m.scratch.mat_a;
+    tau.resize(m.water.owned_size());
     parallel_for(m.water.owned_size(), [&](index_t a) {
-      mat g = mat::Zero();
-      m.water_water.for_each(a, [&](const auto& pr) {
-        const index_t b = pr.j;
-        g.noalias() += m.water_volume[b] * (v[b] - v[a]) * pr.grad.transpose();
-      });
-      const mat l = g * m.water_correction[a].transpose();
+      const mat& l = m.water_vel_grad[a];
       tau[a] = mu * (l + l.transpose() - (T(2) / T(3)) * l.trace() * mat::Identity()) * n[a] / (rho[a] * rho[a]);
     });
     M::extend_to_halo(tau, m.water.owned_size(), m.water_halo);
@@ -625,8 +644,9 @@ struct Gravity {
   static constexpr const char* name = "gravity";
   template <class M>
   void accumulate(M& m) const {
-    for (auto& a : m.soil_acc) a += m.params.gravity;
-    for (auto& a : m.water_acc) a += m.params.gravity;
+    const auto g = m.params.gravity;
+    parallel_for(m.soil_acc.size(), [&](index_t i) { m.soil_acc[i] += g; }, kParallelMinCheap);
+    parallel_for(m.water_acc.size(), [&](index_t a) { m.water_acc[a] += g; }, kParallelMinCheap);
   }
 };
 

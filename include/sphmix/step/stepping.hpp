@@ -257,8 +257,8 @@ class SteppingPolicyWith {
     kick(m, half);
     m.drift_weight = T(1);  // x_{n+1} = x_n + Δt v½: a velocity change Δv moves x by Δt Δv
     constrain(m, dt);
-    parallel_for(ns, [&](index_t i) { xs[i] = m.x0_soil[i] + dt * vs[i]; });
-    parallel_for(nw, [&](index_t a) { xw[a] = m.x0_water[a] + dt * vw[a]; });
+    parallel_for(ns, [&](index_t i) { xs[i] = m.x0_soil[i] + dt * vs[i]; }, kParallelMinCheap);
+    parallel_for(nw, [&](index_t a) { xw[a] = m.x0_water[a] + dt * vw[a]; }, kParallelMinCheap);
     advance_rates(m, dt);
     m.time += dt;
     finish_step(m, dt);
@@ -274,8 +274,8 @@ class SteppingPolicyWith {
     // Predicted velocities for the evaluation at t_{n+1}.
     m.v_half_soil.assign(vs.begin(), vs.begin() + std::ptrdiff_t(ns));
     m.v_half_water.assign(vw.begin(), vw.begin() + std::ptrdiff_t(nw));
-    if (!m.soil_held) parallel_for(ns, [&](index_t i) { vs[i] = m.v_half_soil[i] + half * m.acc0_soil[i]; });
-    parallel_for(nw, [&](index_t a) { vw[a] = m.v_half_water[a] + half * m.acc0_water[a]; });
+    if (!m.soil_held) parallel_for(ns, [&](index_t i) { vs[i] = m.v_half_soil[i] + half * m.acc0_soil[i]; }, kParallelMinCheap);
+    parallel_for(nw, [&](index_t a) { vw[a] = m.v_half_water[a] + half * m.acc0_water[a]; }, kParallelMinCheap);
     constrain_predicted(m, half);
     evaluate(m);
     cached_ = true;
@@ -288,8 +288,8 @@ class SteppingPolicyWith {
       rs[i] = m.rho0_soil[i] + half * (m.drho0_soil[i] + m.soil_drho[i]);
       nsp[i] = m.n0_soil[i] + half * (m.dn0_soil[i] + m.soil_dn[i]);
       ss[i] = m.s0_soil[i] + half * (m.ds0_soil[i] + m.soil_dstress[i]);
-    });
-    parallel_for(nw, [&](index_t a) { rw[a] = m.rho0_water[a] + half * (m.drho0_water[a] + m.water_drho[a]); });
+    }, kParallelMinCheap);
+    parallel_for(nw, [&](index_t a) { rw[a] = m.rho0_water[a] + half * (m.drho0_water[a] + m.water_drho[a]); }, kParallelMinCheap);
     second_kick(m, half);
   }
 
@@ -301,8 +301,8 @@ class SteppingPolicyWith {
     const index_t ns = m.soil.owned_size();
     const index_t nw = m.water.owned_size();
     std::vector<typename M::vec> s(m.v_half_soil), w(m.v_half_water);
-    if (!m.soil_held) parallel_for(ns, [&](index_t i) { s[i] += half * m.soil_acc[i]; });
-    parallel_for(nw, [&](index_t a) { w[a] += half * m.water_acc[a]; });
+    if (!m.soil_held) parallel_for(ns, [&](index_t i) { s[i] += half * m.soil_acc[i]; }, kParallelMinCheap);
+    parallel_for(nw, [&](index_t a) { w[a] += half * m.water_acc[a]; }, kParallelMinCheap);
     implicit(m, half, s, w);
     std::copy(s.begin(), s.end(), vs.begin());
     std::copy(w.begin(), w.end(), vw.begin());
@@ -325,18 +325,18 @@ class SteppingPolicyWith {
     advance_rates(m, half);
     kick(m, half);
     constrain_predicted(m, half);
-    parallel_for(ns, [&](index_t i) { xs[i] = m.x0_soil[i] + half * m.v0_soil[i]; });
-    parallel_for(nw, [&](index_t a) { xw[a] = m.x0_water[a] + half * m.v0_water[a]; });
+    parallel_for(ns, [&](index_t i) { xs[i] = m.x0_soil[i] + half * m.v0_soil[i]; }, kParallelMinCheap);
+    parallel_for(nw, [&](index_t a) { xw[a] = m.x0_water[a] + half * m.v0_water[a]; }, kParallelMinCheap);
     m.time += half;
     evaluate(m);
     advance_rates(m, dt);
-    for (index_t i = 0; i < ns; ++i) vs[i] = m.v0_soil[i];
-    for (index_t a = 0; a < nw; ++a) vw[a] = m.v0_water[a];
+    std::copy(m.v0_soil.begin(), m.v0_soil.begin() + std::ptrdiff_t(ns), vs.begin());
+    std::copy(m.v0_water.begin(), m.v0_water.begin() + std::ptrdiff_t(nw), vw.begin());
     kick(m, dt);
     m.drift_weight = T(0.5);  // x_{n+1} = x_n + Δt (v_n + v_{n+1})/2
     constrain(m, dt);
-    parallel_for(ns, [&](index_t i) { xs[i] = m.x0_soil[i] + half * (m.v0_soil[i] + vs[i]); });
-    parallel_for(nw, [&](index_t a) { xw[a] = m.x0_water[a] + half * (m.v0_water[a] + vw[a]); });
+    parallel_for(ns, [&](index_t i) { xs[i] = m.x0_soil[i] + half * (m.v0_soil[i] + vs[i]); }, kParallelMinCheap);
+    parallel_for(nw, [&](index_t a) { xw[a] = m.x0_water[a] + half * (m.v0_water[a] + vw[a]); }, kParallelMinCheap);
     m.time += half;
     finish_step(m, dt);
   }
@@ -360,8 +360,8 @@ class SteppingPolicyWith {
     auto& vw = m.water.template get<field::Velocity>();
     const index_t ns = m.soil.owned_size();
     const index_t nw = m.water.owned_size();
-    if (!m.soil_held) parallel_for(ns, [&](index_t i) { vs[i] += dt * m.soil_acc[i]; });
-    parallel_for(nw, [&](index_t a) { vw[a] += dt * m.water_acc[a]; });
+    if (!m.soil_held) parallel_for(ns, [&](index_t i) { vs[i] += dt * m.soil_acc[i]; }, kParallelMinCheap);
+    parallel_for(nw, [&](index_t a) { vw[a] += dt * m.water_acc[a]; }, kParallelMinCheap);
     vs.resize(ns);  // halo velocities are not integrated
     vw.resize(nw);
     implicit(m, dt, vs, vw);
@@ -381,8 +381,8 @@ class SteppingPolicyWith {
       rs[i] = m.rho0_soil[i] + dt * m.soil_drho[i];
       nsp[i] = m.n0_soil[i] + dt * m.soil_dn[i];
       ss[i] = m.s0_soil[i] + dt * m.soil_dstress[i];
-    });
-    parallel_for(m.water.owned_size(), [&](index_t a) { rw[a] = m.rho0_water[a] + dt * m.water_drho[a]; });
+    }, kParallelMinCheap);
+    parallel_for(m.water.owned_size(), [&](index_t a) { rw[a] = m.rho0_water[a] + dt * m.water_drho[a]; }, kParallelMinCheap);
   }
 
   B boundaries_;

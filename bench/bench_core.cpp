@@ -18,6 +18,8 @@
 
 #include <nanoflann.hpp>
 
+#include "bench_main.hpp"
+
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -315,18 +317,7 @@ void BM_nanoflann_search(benchmark::State& state, long nominal, Order order, int
 
 // ---- registration ----------------------------------------------------------------------------
 
-const char* nominal_name(long n) {
-  switch (n) {
-    case 1000:
-      return "1e3";
-    case 10000:
-      return "1e4";
-    case 100000:
-      return "1e5";
-    default:
-      return "1e6";
-  }
-}
+using sphmix_bench::nominal_name;
 
 std::string case_name(const char* what, int dim, long n, Order order, int threads) {
   std::string s = std::string(what) + "/" + std::to_string(dim) + "D/N:" + nominal_name(n) + "/" + order_name(order);
@@ -389,18 +380,8 @@ BENCHMARK_TEMPLATE(BM_kernel, sphmix::CubicSpline<2>)->Name("BM_kernel/cubic_spl
 BENCHMARK_TEMPLATE(BM_kernel, sphmix::CubicSpline<3>)->Name("BM_kernel/cubic_spline/3D");
 
 int main(int argc, char** argv) {
-  // Unless told otherwise, measure each small case for 0.1 s rather than 0.5 s.
-  std::vector<char*> args(argv, argv + argc);
-  std::string min_time = "--benchmark_min_time=0.1";
-  const bool has_min_time = std::any_of(args.begin(), args.end(),
-                                        [](const char* a) { return std::strncmp(a, "--benchmark_min_time", 20) == 0; });
-  if (!has_min_time) args.insert(args.begin() + 1, min_time.data());
-  int n = static_cast<int>(args.size());
-  register_dim<2>();
-  register_dim<3>();
-  benchmark::Initialize(&n, args.data());
-  if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return sphmix_bench::run(argc, argv, "0.1", [] {
+    register_dim<2>();
+    register_dim<3>();
+  });
 }

@@ -7,6 +7,7 @@
 //   verification geostatic [--spacing 0.25] [--consolidation-time 5] -o DIR
 //   verification seepage   [--gradient 0.5] [--relative] [--hold-skeleton] -o DIR
 //   verification oedometer-3d [--spacing 0.5] [--width 2] [--end-time 10] -o DIR
+//   verification mandel    [--spacing 0.125] [--half-width 5] [--end-time 6] [--undrained-start] -o DIR
 //
 // Materials and numerics come from a consolidation scenario file (`--materials FILE.toml`,
 // default: the paper's values), so every case can be rerun with other soils or water.
@@ -14,6 +15,7 @@
 #include <sphmix/io/atomic_file.hpp>
 #include <sphmix/io/csv.hpp>
 #include <sphmix/scenario/geostatic.hpp>
+#include <sphmix/scenario/mandel.hpp>
 #include <sphmix/scenario/oedometer3d.hpp>
 #include <sphmix/scenario/seepage.hpp>
 #include <sphmix/scenario/step_load.hpp>
@@ -57,6 +59,12 @@ void run_gnuplot(const fs::path& dir, const std::string& script, bool plots) {
   if (!plots) return;
   const std::string cmd = "cd '" + dir.string() + "' && command -v gnuplot >/dev/null 2>&1 && gnuplot plots.gp";
   if (std::system(cmd.c_str()) != 0) std::printf("  (gnuplot not available or failed: no PNG figures)\n");
+}
+
+// summary.txt (atomically) and the same on stdout.
+void write_summary(const fs::path& dir, const std::string& text) {
+  write_file_atomically(dir / "summary.txt", text);
+  std::printf("%s", text.c_str());
 }
 
 void progress_line(double fraction) {
@@ -108,8 +116,7 @@ int step_load(const Common& c, const StepLoadOptions& o) {
       << "\nbiot_bulk_log_decrement = " << r.bulk.log_decrement << "\np_base_max_over_p0 = " << r.p_base_max / r.p0
       << "\ndt_s = " << r.dt << "\ndt_binding = \"" << r.binding << "\"\nsteps = " << r.steps
       << "\nwall_s = " << r.wall_seconds << "\nparticles = " << r.particles << "\n";
-  write_file_atomically(out / "summary.txt", sum.str());
-  std::printf("%s", sum.str().c_str());
+  write_summary(out, sum.str());
   std::ostringstream g;
   g << "set datafile separator ','\nset terminal pngcairo size 1000,800 font ',11'\nset output 'step_load.png'\n"
     << "set multiplot layout 2,1 title 'Step load on a saturated column: SPH vs quasi-static Biot (f_ref = c_u/4H = "
@@ -163,8 +170,7 @@ int geostatic(const Common& c, const GeostaticOptions& o) {
   for (const auto& p : r.profiles) sum << "stage2_error_t" << p.time << " = " << p.worst << "\n";
   sum << "stage2_worst_late = " << r.worst_late << "\nsteps = " << r.steps << "\nwall_s = " << r.wall_seconds
       << "\n";
-  write_file_atomically(out / "summary.txt", sum.str());
-  std::printf("%s", sum.str().c_str());
+  write_summary(out, sum.str());
   std::ostringstream g;
   g << "set datafile separator ','\nset terminal pngcairo size 900,700 font ',11'\nset output 'profiles.png'\n"
     << "set title 'Two-stage run: excess pore pressure over the geostatic state, SPH (points) vs Biot (lines)'\n"
@@ -257,8 +263,7 @@ int oedometer3d(const Common& c, const OedometerOptions& o) {
       << "\noutflow_over_settlement_volume = " << r.outflow / (r.settlement * o.width * o.width)
       << "\nplate_stress_end_pa = " << r.history.back()[1] << "\ndt_s = " << r.dt << "\nsteps = " << r.steps
       << "\nwall_s = " << r.wall_seconds << "\n";
-  write_file_atomically(out / "summary.txt", sum.str());
-  std::printf("%s", sum.str().c_str());
+  write_summary(out, sum.str());
   std::ostringstream g;
   g << "set datafile separator ','\nset terminal pngcairo size 900,700 font ',11'\nset output 'profiles.png'\n"
     << "set title '3-D oedometer (" << o.width << " m x " << o.width << " m column, dd = " << oc.base.geometry.spacing
@@ -274,6 +279,74 @@ int oedometer3d(const Common& c, const OedometerOptions& o) {
   run_gnuplot(out, g.str(), c.plots);
   if (c.check && r.worst_late > 0.05) {
     std::fprintf(stderr, "oedometer-3d: pore pressure error above 5 %% of the load for t >= 0.5 s\n");
+    return kRunFailed;
+  }
+  return 0;
+}
+
+// ---- Mandel ------------------------------------------------------------------------------
+
+struct MandelOptions {
+  double half_width = 0;
+  double half_height = 0;
+  double end_time = 6.0;
+  double conductivity = 0;
+  double ramp = -1;
+  bool undrained_start = false;
+};
+
+int mandel(const Common& c, const MandelOptions& o) {
+  MandelCase mc;
+  if (!c.materials.empty()) {
+    const ConsolidationScenario s = materials(c);
+    mc.base.soil = s.soil;
+    mc.base.water = s.water;
+    mc.base.numerics = s.numerics;
+    mc.base.load.stress = s.load.stress;
+  } else if (c.threads > 0) {
+    set_threads(c.threads);
+  }
+  if (c.spacing > 0) mc.base.geometry.spacing = c.spacing;
+  if (o.half_width > 0) mc.base.geometry.width = o.half_width;
+  if (o.half_height > 0) mc.base.geometry.height = o.half_height;
+  if (o.conductivity > 0) mc.base.soil.conductivity = o.conductivity;
+  if (o.ramp >= 0) mc.base.load.ramp_time = o.ramp;
+  mc.compare_from = std::max(mc.compare_from, mc.base.load.ramp_time);
+  mc.start_undrained = o.undrained_start;
+  mc.end_time = o.end_time;
+  const fs::path out = c.output;
+  fs::create_directories(out);
+  std::printf("Mandel: quarter %g m x %g m, dd = %g m, k = %g m/s, load %g Pa over %g s, %g s\n",
+              mc.base.geometry.width, mc.base.geometry.height, mc.base.geometry.spacing, mc.base.soil.conductivity,
+              mc.base.load.stress, mc.base.load.ramp_time, mc.end_time);
+  const MandelResult r = run_mandel(mc, progress_line);
+  CsvWriter csv(out / "history.csv", {"time_s", "p_centre_pa", "p_centre_mandel_pa", "p_half_pa", "p_half_mandel_pa",
+                                      "plate_stress_pa"});
+  for (const auto& x : r.samples)
+    csv.add_row({x.time, x.p_centre, x.p_centre_ref, x.p_half, x.p_half_ref, x.plate_stress});
+  csv.write();
+  std::ostringstream sum;
+  sum << "nu = " << r.nu << "\nnu_u = " << r.nu_u << "\nskempton_B = " << r.skempton
+      << "\nconsolidation_m2_s = " << r.consolidation << "\np0_pa = " << r.p0 << "\ncompare_from_s = "
+      << mc.compare_from << "\nerror_centre = " << r.error_centre << "\nerror_centre_time_s = " << r.error_centre_time
+      << "\nerror_half = " << r.error_half << "\nerror_half_time_s = " << r.error_half_time
+      << "\npeak_sph_over_p0 = " << r.peak_sph << "\npeak_sph_time_s = " << r.peak_sph_time
+      << "\npeak_reference_over_p0 = " << r.peak_ref << "\npeak_reference_time_s = " << r.peak_ref_time
+      << "\npeak_step_series_over_p0 = " << r.peak_step << "\npeak_step_series_time_s = " << r.peak_step_time
+      << "\nremoved_water_kg_per_m = " << r.removed_water << "\nparticles = " << r.particles << "\ndt_s = " << r.dt
+      << "\nsteps = " << r.steps << "\nwall_s = " << r.wall_seconds << "\n";
+  write_summary(out, sum.str());
+  std::ostringstream g;
+  g << "set datafile separator ','\nset terminal pngcairo size 1000,700 font ',11'\nset output 'mandel.png'\n"
+    << "set title \"Mandel's problem: pore pressure / p0 (p0 = " << r.p0 << " Pa), SPH vs series (Duhamel over the "
+    << "measured plate stress)\"\nset xlabel 'time [s]'\nset ylabel 'p / p0'\nset key outside\n"
+    << "plot 'history.csv' using 1:($2/" << r.p0 << ") skip 1 with lines lw 2 title 'SPH, centre', '' using 1:($3/"
+    << r.p0 << ") skip 1 with lines dt 2 lw 2 title 'Mandel, centre', '' using 1:($4/" << r.p0
+    << ") skip 1 with lines lw 2 title 'SPH, x = a/2', '' using 1:($5/" << r.p0
+    << ") skip 1 with lines dt 2 lw 2 title 'Mandel, x = a/2'\n";
+  run_gnuplot(out, g.str(), c.plots);
+  if (c.check && std::max(r.error_centre, r.error_half) > 0.05) {
+    std::fprintf(stderr, "mandel: pore pressure error above 5 %% of p0\n");
     return kRunFailed;
   }
   return 0;
@@ -322,6 +395,17 @@ int main(int argc, char** argv) {
   common(oed);
   oed->add_option("--width", oe.width, "Side of the square cross-section [m]")->check(CLI::PositiveNumber);
   oed->add_option("--end-time", oe.end_time, "Simulated time [s]")->check(CLI::PositiveNumber);
+  MandelOptions mo;
+  auto* man = app.add_subcommand("mandel", "Mandel's problem (plane strain, servo plates, drained free sides) against "
+                                           "the Mandel series");
+  common(man);
+  man->add_option("--half-width", mo.half_width, "Half-width a [m] (default 5)")->check(CLI::PositiveNumber);
+  man->add_option("--half-height", mo.half_height, "Half-height b [m] (default 0.5)")->check(CLI::PositiveNumber);
+  man->add_option("--end-time", mo.end_time, "Simulated time [s]")->check(CLI::PositiveNumber);
+  man->add_option("--conductivity", mo.conductivity, "Hydraulic conductivity k [m/s] (default 2e-3)")
+      ->check(CLI::PositiveNumber);
+  man->add_option("--ramp", mo.ramp, "Smooth load ramp duration [s] (default 0.3)")->check(CLI::NonNegativeNumber);
+  man->add_flag("--undrained-start", mo.undrained_start, "Start from Mandel's undrained t = 0+ state");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -333,6 +417,7 @@ int main(int argc, char** argv) {
     if (*gsub) return geostatic(c, geo);
     if (*seep) return seepage(c, sp);
     if (*oed) return oedometer3d(c, oe);
+    if (*man) return mandel(c, mo);
   } catch (const ScenarioError& e) {
     std::fprintf(stderr, "verification: bad input: %s\n", e.what());
     return kBadInput;

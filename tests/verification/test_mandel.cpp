@@ -215,3 +215,24 @@ TEST_CASE("Mandel: Duhamel superposition reproduces the step response and is lin
     CHECK(pr[j] == Approx(15e3 * avg / nstep).epsilon(1e-6));
   }
 }
+
+TEST_CASE("Mandel: the incremental Duhamel sum agrees with the batch one", "[verification][mandel]") {
+  const Mandel m = Mandel::from_materials(5.0, kLambda, kShear, kFluid, kPorosity, 2e-3, kGammaW);
+  // A servo-like history: a smooth ramp over 0.3 s with a small oscillation, sampled every 1 ms.
+  const double dt = 1e-3;
+  sphmix::verification::MandelDuhamel inc(m, 0.0, 0.0, dt);
+  LoadHistory batch;
+  batch.add(0.0, 0.0);
+  const std::vector<double> x = {0.0, 2.5, 4.9};
+  for (int k = 1; k <= 1500; ++k) {
+    const double t = k * dt;
+    const double ramp = t < 0.3 ? 0.5 * (1 - std::cos(3.141592653589793 * t / 0.3)) : 1.0;
+    const double sigma = 15e3 * ramp * (1 + 0.01 * std::sin(40 * t));
+    inc.add(t, sigma);
+    batch.add(t, sigma);
+    if (k % 500 == 0) {
+      const auto p = m.p_profile(batch, x, t);
+      for (std::size_t j = 0; j < x.size(); ++j) CHECK(inc.p(x[j]) == Approx(p[j]).margin(1e-6 * 15e3));
+    }
+  }
+}

@@ -24,10 +24,12 @@
 /// a plane with p_w ≠ 0 must therefore not mirror the soil (the constructor checks).
 
 #include <sphmix/boundary/mirror_wall.hpp>
+#include <sphmix/boundary/plate.hpp>
 
 #include <bit>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace sphmix {
@@ -109,6 +111,118 @@ class PhaseWalls {
   MirrorWalls<Dim, T> soil_;
   MirrorWalls<Dim, T> water_;
   unsigned permeable_ = 0;
+};
+
+/// PhaseWalls with rigid plates (contact, servo, drainage) as further mirror planes, as GhostBox
+/// combines MirrorWalls with plates: the plates' planes follow them every evaluation, both
+/// phases see them, and their corner images with the walls exist. Needed where a set-up has a
+/// plate and a plane that only one phase sees, e.g. Mandel's problem: servo plates on top, a
+/// drained free side (a permeable plane for the water, no wall for the skeleton).
+///
+/// Water that has passed a drained wall (not a plate: a porous plate removes its own) by more
+/// than `removal_distance` is removed and its mass accounted for, as a porous plate does:
+/// past the plane it makes no ghosts and is no longer part of the body.
+template <int Dim, Scalar T = double>
+class PhaseGhostBox {
+ public:
+  static constexpr const char* name = "phase ghost box";
+
+  PhaseGhostBox(const std::vector<PhasePlane<Dim, T>>& walls, std::vector<Plate<Dim, T>> plates, Slip slip,
+                T removal_distance)
+      : walls_(walls),
+        plates_(std::move(plates)),
+        soil_(planes_for(walls, plates_, true), slip),
+        water_(planes_for(walls, plates_, false), slip),
+        removal_(removal_distance) {
+    if (walls_.size() + plates_.size() > 16) throw std::invalid_argument("PhaseGhostBox: at most 16 planes");
+    if (!(removal_distance > T(0))) throw std::invalid_argument("PhaseGhostBox: the removal distance must be positive");
+    for (std::size_t k = 0; k < walls_.size(); ++k) {
+      const auto& p = walls_[k];
+      if (!p.soil && !p.water) throw std::invalid_argument("PhaseGhostBox: wall " + std::to_string(k) + " mirrors no phase");
+      if (p.pressure != T(0)) {
+        throw std::invalid_argument("PhaseGhostBox: wall " + std::to_string(k) +
+                                    " has a prescribed water pressure; only drained (p = 0) walls are supported here");
+      }
+      if (p.plane.permeable) permeable_ |= 1u << k;
+    }
+    for (std::size_t k = 0; k < plates_.size(); ++k)
+      if (plates_[k].ghost_plane().permeable) permeable_ |= 1u << (walls_.size() + k);
+  }
+
+  [[nodiscard]] std::vector<Plate<Dim, T>>& plates() { return plates_; }
+  [[nodiscard]] const std::vector<Plate<Dim, T>>& plates() const { return plates_; }
+  /// Water mass removed after passing a drained wall [kg, or kg/m in 2-D].
+  [[nodiscard]] T removed_water_mass() const { return removed_; }
+
+  template <class M>
+  void soil_halo(M& m) {
+    sync_planes();
+    soil_.soil_halo(m);
+    m.permeable_planes = permeable_;
+  }
+  template <class M>
+  void water_halo(M& m) const {
+    water_.water_halo(m);
+  }
+  template <class M>
+  void after_evaluate(M& m) {
+    for (std::size_t k = 0; k < plates_.size(); ++k) plates_[k].measure_ghost_force(m, 1u << (walls_.size() + k));
+  }
+  template <class M>
+  void constrain(M& m, T dt) {
+    for (auto& p : plates_) p.constrain(m, dt);
+  }
+  template <class M>
+  void constrain_predicted(M& m, T span) const {
+    for (const auto& p : plates_) p.constrain_predicted(m, span);
+  }
+  template <class M>
+  void after_step(M& m, T dt) {
+    for (auto& p : plates_) p.after_step(m, dt);
+    const auto& xw = m.water.template get<field::Position>();
+    const auto& mw = m.water.template get<field::Mass>();
+    T removed = T(0);
+    m.water.remove_if([&](index_t a) {
+      for (const auto& w : walls_) {
+        if (!w.water || !w.plane.permeable) continue;
+        if ((xw[a] - w.plane.point).dot(w.plane.normal.normalized()) <= -removal_) {
+          removed += mw[a];
+          return true;
+        }
+      }
+      return false;
+    });
+    removed_ += removed;
+  }
+
+ private:
+  static std::vector<WallPlane<Dim, T>> planes_for(const std::vector<PhasePlane<Dim, T>>& walls,
+                                                   const std::vector<Plate<Dim, T>>& plates, bool soil) {
+    std::vector<WallPlane<Dim, T>> out;
+    for (const auto& p : walls) {
+      WallPlane<Dim, T> w = p.plane;
+      // A plane this phase does not see moves out of reach, keeping its number (the terms
+      // read the halo's plane bits against one permeability mask for both phases).
+      if (!(soil ? p.soil : p.water)) w.point -= T(1e30) * w.normal.normalized();
+      out.push_back(w);
+    }
+    for (const auto& p : plates) out.push_back(p.ghost_plane());
+    return out;
+  }
+  void sync_planes() {
+    for (std::size_t k = 0; k < plates_.size(); ++k) {
+      soil_.planes()[walls_.size() + k] = plates_[k].ghost_plane();
+      water_.planes()[walls_.size() + k] = plates_[k].ghost_plane();
+    }
+  }
+
+  std::vector<PhasePlane<Dim, T>> walls_;
+  std::vector<Plate<Dim, T>> plates_;
+  MirrorWalls<Dim, T> soil_;
+  MirrorWalls<Dim, T> water_;
+  unsigned permeable_ = 0;
+  T removal_;
+  T removed_ = T(0);
 };
 
 }  // namespace sphmix

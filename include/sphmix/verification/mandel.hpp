@@ -237,4 +237,51 @@ class Mandel {
   std::vector<double> roots_, coeff_;
 };
 
+/// Duhamel superposition of Mandel's series, updated as a load history is recorded: O(modes)
+/// per new sample instead of O(samples × modes) per evaluation (Mandel::p_profile), for a
+/// measured plate stress recorded every step. The history starts with a jump σ₀ at t₀ (its
+/// response in closed form, p_step), then is linear between the samples added. The modes kept
+/// are those a lag of `shortest_lag` needs (the step between samples): a linear piece's mode
+/// sum converges as 1/α³, so the truncation is below 1e-16 of each kept term's size there.
+class MandelDuhamel {
+ public:
+  MandelDuhamel(const Mandel& m, double t0, double sigma0, double shortest_lag)
+      : m_(&m), t0_(t0), sigma0_(sigma0), t_(t0), sigma_(sigma0), integral_(m.terms_for(shortest_lag), 0.0) {
+    const double rate = m.consolidation_coefficient() / (m.half_width() * m.half_width());
+    for (std::size_t i = 0; i < integral_.size(); ++i) lambda_.push_back(m.roots()[i] * m.roots()[i] * rate);
+  }
+  /// Appends the sample (t, σ): σ linear from the last sample to this one; t must not decrease.
+  void add(double t, double sigma) {
+    detail::require(t >= t_, "MandelDuhamel::add: time " + detail::number(t) + " before the last sample's");
+    const double dt = t - t_;
+    if (dt > 0) {
+      const double slope = (sigma - sigma_) / dt;
+      for (std::size_t i = 0; i < integral_.size(); ++i) {
+        const double lam = lambda_[i];
+        integral_[i] = integral_[i] * std::exp(-lam * dt) + slope * -std::expm1(-lam * dt) / lam;
+      }
+    }
+    t_ = t;
+    sigma_ = sigma;
+  }
+  /// Pore pressure [Pa] at x (|x| ≤ a) at the time of the last sample.
+  [[nodiscard]] double p(double x) const {
+    double out = sigma0_ * m_->p_step(x, t_ - t0_);
+    if (std::abs(x) >= m_->half_width()) return out;
+    const double a = m_->half_width();
+    double sum = 0;
+    for (std::size_t i = 0; i < integral_.size(); ++i) {
+      const double al = m_->roots()[i];
+      sum += std::sin(al) / (al - std::sin(al) * std::cos(al)) * (std::cos(al * x / a) - std::cos(al)) * integral_[i];
+    }
+    return out + 2 * m_->initial_ratio() * sum;
+  }
+  [[nodiscard]] double time() const { return t_; }
+
+ private:
+  const Mandel* m_;
+  double t0_, sigma0_, t_, sigma_;
+  std::vector<double> integral_, lambda_;
+};
+
 }  // namespace sphmix::verification

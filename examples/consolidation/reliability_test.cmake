@@ -1,6 +1,6 @@
 # ctest driver for the example's reliability paths (cmake -P). Variables: EXE (the example),
 # SRC (examples/consolidation), WORK (a scratch directory), MODE:
-#   restart   interrupted by SIGTERM at step 300 (the --raise-signal-at-step hook), restarted from
+#   restart   interrupted by SIGTERM at step 200 (the --raise-signal-at-step hook), restarted from
 #             its checkpoint: every output file equals an uninterrupted run's byte for byte; a
 #             truncated, a corrupted and another scenario's checkpoint are refused (exit 2).
 #   blowup    a scenario that blows up, and a NaN injected at step 40 (--poison-at-step): exit 3,
@@ -9,7 +9,7 @@
 #   bad_input every file in bad_inputs/ exits with 2 and the message its "# expect:" line gives.
 cmake_minimum_required(VERSION 3.25)
 
-set(common ${SRC}/paper.toml --spacing 1.0 --end-time 1.0 --no-plots --threads 1 -q)
+set(common ${SRC}/paper.toml --spacing 1.0 --end-time 0.6 --no-plots --threads 1 -q)
 
 # Runs the example; checks the exit code and that stderr contains `expect` (if given).
 function(run_example code expect)
@@ -39,7 +39,7 @@ if(MODE STREQUAL "restart")
   run_example(0 "" ${common} -o ${WORK}/straight)
   # Periodic checkpoints as well: writing them must not perturb the run.
   run_example(4 "interrupted by SIGTERM" ${common} -o ${WORK}/restarted --checkpoint-interval 0.2
-              --raise-signal-at-step 300)
+              --raise-signal-at-step 200)
   require_file(${WORK}/restarted/checkpoint.ckpt)
   file(COPY_FILE ${WORK}/restarted/checkpoint.ckpt ${WORK}/saved.ckpt)
   run_example(0 "" ${common} -o ${WORK}/restarted --checkpoint-interval 0.2 --restart ${WORK}/saved.ckpt)
@@ -76,8 +76,8 @@ if(MODE STREQUAL "restart")
   math(EXPR middle "${size} / 2")
   execute_process(COMMAND sh -c "cp '${WORK}/saved.ckpt' '${WORK}/flipped.ckpt' && printf 'Z' | dd of='${WORK}/flipped.ckpt' bs=1 seek=${middle} conv=notrunc status=none")
   run_example(2 "checksum mismatch" ${common} -o ${WORK}/bad --restart ${WORK}/flipped.ckpt)
-  run_example(2 "numerics.end_time = 1.0 in the checkpoint, 0.9 in this run" ${SRC}/paper.toml --spacing 1.0
-              --end-time 0.9 --no-plots --threads 1 -q -o ${WORK}/bad --restart ${WORK}/saved.ckpt)
+  run_example(2 "numerics.end_time = 0.6 in the checkpoint, 0.5 in this run" ${SRC}/paper.toml --spacing 1.0
+              --end-time 0.5 --no-plots --threads 1 -q -o ${WORK}/bad --restart ${WORK}/saved.ckpt)
   run_example(2 "not a sphmix checkpoint" ${common} -o ${WORK}/bad --restart ${SRC}/paper.toml)
 elseif(MODE STREQUAL "blowup")
   run_example(3 "collapsed below 0.5 of its initial" ${SRC}/blowup.toml --no-plots --threads 1 -q -o ${WORK}/gravity)

@@ -67,14 +67,14 @@ double available_bytes() {
 // What a set of `particles` (both phases) needs, from the pair lists: each particle is the
 // target of two lists (its own phase and the other), each with the neighbours within
 // 2h + skin = 2.64 Δd (h = 1.2 Δd, skin 10 % of 2h): π 2.64² ≈ 21.9 in 2-D, 4/3 π 2.64³ ≈ 77
-// in 3-D; plus the reverse map of the own-phase list and about 1.5 kB of fields and
-// workspace per particle (measured at 10⁴–10⁵: see bytes_per_particle).
+// in 3-D; plus about 1.5 kB of fields and workspace per particle (measured at 10⁴–10⁵: see
+// bytes_per_particle).
 template <int D>
 double estimated_bytes(double particles) {
   const double reach = 2.64;
   const double per_list = D == 2 ? 3.14159265 * reach * reach : 4.18879 * reach * reach * reach;
   const double pair = sizeof(typename sphmix::PairList<D>::Pair);
-  return particles * (2 * per_list * pair + per_list * 4 + 1500.0);
+  return particles * (2 * per_list * pair + 1500.0);
 }
 
 // ---- the 2-D case: the consolidation example's assembly on a bigger layer ------------------

@@ -13,8 +13,6 @@
 #include <sphmix/parallel/for_each.hpp>
 
 #include <algorithm>
-#include <cstdint>
-#include <limits>
 #include <vector>
 
 namespace sphmix {
@@ -39,7 +37,6 @@ class PairList {
   /// 3-D list takes gigabytes).
   template <SmoothingKernel K, NeighbourSearch S>
   void build(const K& kernel, const S& search, const std::vector<Vec<Dim, T>>& targets, index_t count) {
-    linked_ = false;
     offset_.assign(count + 1, 0);
     parallel_for(count, [&](index_t i) {
       index_t c = 0;
@@ -60,42 +57,19 @@ class PairList {
   /// same targets and sources (same indices). Pairs that have moved beyond the support get
   /// W = 0 and ∇W = 0, so a list built with a search radius of support + skin stays exact
   /// until some pair has closed in by more than the skin (Verlet lists).
-  /// When targets and sources are the same vector (a phase with itself), each pair (i, j) whose
-  /// reverse (j, i) is also in the list is computed once and the reverse copied with x_ij and
-  /// ∇W negated: x_j − x_i = −(x_i − x_j) exactly in floating point, |x_ij| and W are the same,
-  /// and (W′/r)(−x_ij) = −(W′/r)x_ij, so the values are bit for bit those of the full
-  /// computation, for half the square roots and divisions.
+  /// (Computing each pair of a phase with itself once and copying its reverse with x_ij and
+  /// ∇W negated gives the same bits, but measured 2× slower at 10⁵ particles: the copies
+  /// read another row of the list, far away in memory; docs/performance.md.)
   template <SmoothingKernel K>
   void refresh(const K& kernel, const std::vector<Vec<Dim, T>>& targets, const std::vector<Vec<Dim, T>>& sources) {
     const index_t n = this->targets();
-    auto compute = [&](index_t i, Pair& p) {
-      p.xij = targets[i] - sources[p.j];
-      p.r = p.xij.norm();
-      p.w = kernel.value(p.r);
-      p.grad = kernel.gradient(p.xij, p.r);
-    };
-    if (&targets != &sources || !link_reverse()) {
-      parallel_for(n, [&](index_t i) {
-        for (index_t k = offset_[i]; k < offset_[i + 1]; ++k) compute(i, pairs_[k]);
-      });
-      return;
-    }
-    // First every pair that is not the copy of its reverse, then the copies (another row's
-    // pairs, so only after the first pass has finished).
     parallel_for(n, [&](index_t i) {
       for (index_t k = offset_[i]; k < offset_[i + 1]; ++k) {
-        if (reverse_[k] == kNoReverse || k <= reverse_[k]) compute(i, pairs_[k]);
-      }
-    });
-    parallel_for(n, [&](index_t i) {
-      for (index_t k = offset_[i]; k < offset_[i + 1]; ++k) {
-        if (reverse_[k] == kNoReverse || k <= reverse_[k]) continue;
-        const Pair& q = pairs_[reverse_[k]];
         Pair& p = pairs_[k];
-        p.xij = -q.xij;
-        p.r = q.r;
-        p.w = q.w;
-        p.grad = -q.grad;
+        p.xij = targets[i] - sources[p.j];
+        p.r = p.xij.norm();
+        p.w = kernel.value(p.r);
+        p.grad = kernel.gradient(p.xij, p.r);
       }
     });
   }
@@ -104,8 +78,7 @@ class PairList {
   [[nodiscard]] index_t size() const { return pairs_.size(); }
   /// Bytes held (capacities of the offsets and the pairs).
   [[nodiscard]] std::size_t memory_bytes() const {
-    return offset_.capacity() * sizeof(index_t) + pairs_.capacity() * sizeof(Pair) +
-           reverse_.capacity() * sizeof(std::uint32_t);
+    return offset_.capacity() * sizeof(index_t) + pairs_.capacity() * sizeof(Pair);
   }
 
   /// Pairs of target i are entries [begin(i), end(i)) of the list, for terms that keep
@@ -122,40 +95,8 @@ class PairList {
   }
 
  private:
-  static constexpr std::uint32_t kNoReverse = std::numeric_limits<std::uint32_t>::max();
-
-  // For a list of a set with itself (sources = targets, the first targets() of them owned):
-  // where in the list the reverse of each pair is, or kNoReverse (the source is not a target,
-  // e.g. a halo particle). Made once per build, on the first refresh that can use it. Returns
-  // false when the list is too long for 32-bit positions (then every pair is computed).
-  bool link_reverse() {
-    if (linked_) return true;
-    if (pairs_.size() >= kNoReverse) return false;
-    const index_t n = targets();
-    reverse_.resize(pairs_.size());
-    parallel_for(n, [&](index_t i) {
-      for (index_t k = offset_[i]; k < offset_[i + 1]; ++k) {
-        const index_t j = pairs_[k].j;
-        std::uint32_t rev = kNoReverse;
-        if (j < n) {
-          for (index_t q = offset_[j]; q < offset_[j + 1]; ++q) {
-            if (pairs_[q].j == i) {
-              rev = static_cast<std::uint32_t>(q);
-              break;
-            }
-          }
-        }
-        reverse_[k] = rev;
-      }
-    });
-    linked_ = true;
-    return true;
-  }
-
   std::vector<index_t> offset_;
   std::vector<Pair> pairs_;
-  std::vector<std::uint32_t> reverse_;
-  bool linked_ = false;
 };
 
 }  // namespace sphmix

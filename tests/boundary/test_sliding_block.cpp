@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -41,6 +42,24 @@ SlideResult slide(double theta, double mu, double varsigma, double t_end, double
   hi[0] = kLength;
   hi[1] = kHeight;
   auto m = make_block<Dim>(mat, kDd, V::Zero(), hi, false, g);
+  // Start from the block's settled stress (tension positive): σ′_yy = −ρ g cos θ (H − y) from
+  // the weight, σ′_xy = ρ g min(sin θ, μ cos θ)(H − y) from the tangential load the base
+  // carries (all of it when sticking, μ times the normal load when sliding), σ′_zz = ν σ′_yy
+  // in plane strain (a free face in 3-D). Starting stress-free instead drops the block onto the
+  // plane and its normal bouncing (±1–2 % of the weight) makes the mean plate stress over the
+  // fit window depend on where the window ends.
+  {
+    const double rho = (1 - kN0) * kRhoS;
+    const double tangential = std::min(std::sin(theta), mu * std::cos(theta));
+    for (index_t i = 0; i < m.soil.owned_size(); ++i) {
+      const double depth = kHeight - m.soil.template get<field::Position>(i)[1];
+      Mat3<double> st = Mat3<double>::Zero();
+      st(1, 1) = -rho * kG * std::cos(theta) * depth;
+      st(0, 1) = st(1, 0) = rho * kG * tangential * depth;
+      if (Dim == 2) st(2, 2) = mat.poisson() * st(1, 1);
+      m.soil.template get<field::EffectiveStress>(i) = st;
+    }
+  }
   typename Plate<Dim>::Options o;
   o.point = V::Zero();
   o.normal = V::UnitY();
@@ -151,17 +170,13 @@ TEST_CASE("a block on a plane with tan(theta) <= mu sticks", "[boundary][contact
 TEST_CASE("a block on a plane with tan(theta) > mu slides at g (sin - mu cos)", "[boundary][contact][friction]") {
   check_slide<2>();
 }
-// Known defect, open in issue 4: in 3-D the free elastic block on an incline does not hold.
-// Measured (1 × 0.5 × 0.3 m, Δd = 0.1 m): tan θ = μ/2 creeps 10.9 times the elastic bound with
-// |v|max 1.1 % of free sliding; sliding accelerates right (+0.02 %) but the plate carries
-// 0.988 of the weight. It is not the friction: with μ = 5 a 0.6 m deep block still reaches
-// 12 % of the free-sliding velocity; flat (θ = 0) it rests; and 2-D, and the 3-D column
-// between ghost walls, are fine. Suspected: the 3-D elastic response of a free block under
-// shear (free faces in z). The cases run and report but do not fail the suite until fixed.
-TEST_CASE("3-D: a block on a plane sticks when tan(theta) <= mu", "[boundary][contact][friction][3d][!mayfail]") {
+// In 3-D every particle of this block is within a support of a free face: it held only once
+// the stress divergence was made the adjoint of the velocity gradient (terms.hpp); with the
+// pair-averaged correction it crept 10.9 times its elastic bound and, 0.6 m deep, bounced.
+TEST_CASE("3-D: a block on a plane sticks when tan(theta) <= mu", "[boundary][contact][friction][3d]") {
   check_stick<3>();
 }
 TEST_CASE("3-D: a block on a plane slides at g (sin - mu cos) when tan(theta) > mu",
-          "[boundary][contact][friction][3d][!mayfail]") {
+          "[boundary][contact][friction][3d]") {
   check_slide<3>();
 }

@@ -130,13 +130,13 @@ class Plate {
       const T reach = m.kernel.support_radius();
       for (index_t i = 0; i < m.soil.owned_size(); ++i) {
         if ((x[i] - o_.point).dot(o_.normal) >= reach) continue;
-        const Mat<Dim, T> si = s[i].template topLeftCorner<Dim, Dim>() / (rho[i] * rho[i]);
+        // The pair force of EffectiveStressDivergence (σ′L/ρ² of each side).
+        const Mat<Dim, T> si = s[i].template topLeftCorner<Dim, Dim>() * m.soil_correction[i] / (rho[i] * rho[i]);
         m.soil_soil.for_each(i, [&](const auto& pr) {
-        const index_t j = pr.j;
+          const index_t j = pr.j;
           if (!(m.soil_halo.planes_of(j, m.soil.owned_size()) & bit)) return;
-          const Mat<Dim, T> sj = s[j].template topLeftCorner<Dim, Dim>() / (rho[j] * rho[j]);
-          const vec g = T(0.5) * (m.soil_correction[i] + m.soil_correction[j]) * pr.grad;
-          total += mass[i] * mass[j] * (si + sj) * g;
+          const Mat<Dim, T> sj = s[j].template topLeftCorner<Dim, Dim>() * m.soil_correction[j] / (rho[j] * rho[j]);
+          total += mass[i] * mass[j] * (si + sj) * pr.grad;
         });
       }
     }

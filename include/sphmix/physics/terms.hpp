@@ -142,35 +142,37 @@ struct EffectiveStressRate {
   }
 };
 
-/// Divergence of the effective stress, symmetric form of eq. 14:
-///   dv_i/dt += Σ_j m_j (σ′_i/ρ_i² + σ′_j/ρ_j²) · ∇̃_i W_ij,  ∇̃_i W_ij = ½(L_i + L_j) ∇_i W_ij.
-/// The pair-averaged correction keeps the pair term antisymmetric (momentum is conserved
-/// exactly) while removing the kernel's lattice-moment bias (about 3.6 % at h = 1.2 Δd).
-/// The same corrected gradient is used by every pressure and stress force, so that they
-/// balance each other, and Darcy's law, consistently.
+/// Divergence of the effective stress, symmetric form of eq. 14 with each particle's own kernel
+/// correction (Bonet & Lok 1999, the variationally consistent form):
+///   dv_i/dt += Σ_j m_j (σ′_i L_i/ρ_i² + σ′_j L_j/ρ_j²) · ∇_i W_ij.
+/// The pair term is antisymmetric (momentum is conserved exactly), and it is the adjoint of the
+/// corrected velocity gradient ∇v_i = Σ_j V_j (v_j − v_i) ⊗ L_i ∇_i W_ij that drives the stress
+/// rate, so the work the stresses do on the particles is the strain energy they store: the
+/// semi-discrete elastic system conserves energy. With the pair-averaged ½(L_i + L_j)(σ′_i/ρ_i²
+/// + σ′_j/ρ_j²) used before (the same where L_i = L_j, in the interior) it does not where
+/// supports are truncated, and a free elastic block grew zero-stress modes from round-off: a
+/// 1 × 0.5 × 0.6 m block at Δd = 0.1 m went from 1e-6 m/s to 1 m/s in 0.3 s (about 54 /s; 11 /s
+/// at the corners of a 2-D block), which made a 3-D block creep and bounce on an incline. In the
+/// interior, with L uniform, it removes the kernel's lattice-moment bias (about 3.6 % at
+/// h = 1.2 Δd) as the pair average did. The water's pressure forces keep the pair average.
 struct EffectiveStressDivergence {
   static constexpr const char* name = "effective stress divergence";
   template <class M>
   void accumulate(M& m) const {
-    using T = typename M::scalar_type;
     constexpr int D = M::dim;
     const auto& ms = m.soil.template get<field::Mass>();
     const auto& rho = m.soil.template get<field::Density>();
     const auto& s = m.soil.template get<field::EffectiveStress>();
-    // σ′/ρ² once per particle (owned and halo) rather than once per pair: the same expression,
-    // so the same bits.
-    auto& sr = m.scratch.mat_a;
-    sr.resize(m.soil.size());
-    parallel_for(m.soil.size(), [&](index_t j) { sr[j] = s[j].template topLeftCorner<D, D>() / (rho[j] * rho[j]); }, kParallelMinCheap);
+    // σ′L/ρ² once per particle (owned and halo).
+    auto& sl = m.scratch.mat_a;
+    sl.resize(m.soil.size());
+    parallel_for(
+        m.soil.size(),
+        [&](index_t j) { sl[j] = s[j].template topLeftCorner<D, D>() * m.soil_correction[j] / (rho[j] * rho[j]); },
+        kParallelMinCheap);
     parallel_for(m.soil.owned_size(), [&](index_t i) {
-      const Mat<D, T>& si = sr[i];
-      const auto& li = m.soil_correction[i];
       typename M::vec acc = M::vec::Zero();
-      m.soil_soil.for_each(i, [&](const auto& pr) {
-        const index_t j = pr.j;
-        const typename M::vec g = T(0.5) * (li + m.soil_correction[j]) * pr.grad;
-        acc.noalias() += ms[j] * (si + sr[j]) * g;
-      });
+      m.soil_soil.for_each(i, [&](const auto& pr) { acc.noalias() += ms[pr.j] * (sl[i] + sl[pr.j]) * pr.grad; });
       m.soil_acc[i] += acc;
     });
   }

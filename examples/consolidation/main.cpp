@@ -74,7 +74,7 @@ struct Options {
   bool plots = true;
   bool vtu = true;
   bool quiet = false;
-  double check_pressure = 0;  // fail (exit 3) if max |p − p_ref|/σ for t ≥ 0.5 s exceeds this
+  double check_pressure = 0;        // fail (exit 3) if max |p − p_ref|/σ for t ≥ 0.5 s exceeds this
   double checkpoint_interval = -1;  // < 0: output.checkpoint_interval
   std::string restart;
   long raise_signal_at_step = 0;  // test hook: raise SIGTERM after this step
@@ -176,7 +176,6 @@ void write_plots(const fs::path& dir, const ConsolidationScenario& s) {
 // The scenario's fingerprint for checkpoints: every key that can change the results.
 std::uint64_t scenario_hash(const ConsolidationScenario& s) { return fnv1a64(results_fingerprint_text(s)); }
 
-
 int run(const Options& opt) {
   // ---- scenario --------------------------------------------------------------------------
   ConsolidationScenario s = opt.scenario.empty() ? ConsolidationScenario{} : read_consolidation_scenario(opt.scenario);
@@ -245,9 +244,9 @@ int run(const Options& opt) {
 
   // ---- outputs ---------------------------------------------------------------------------
   CsvWriter profiles(out / "profiles.csv",
-                         {"time_s", "depth_m", "p_excess_pa", "p_reference_pa", "p_terzaghi_pa", "plate_stress_pa"});
+                     {"time_s", "depth_m", "p_excess_pa", "p_reference_pa", "p_terzaghi_pa", "plate_stress_pa"});
   CsvWriter history(out / "history.csv", {"time_s", "plate_stress_pa", "settlement_m", "outflow_m2", "dt_s",
-                                               "target_stress_pa", "settlement_reference_m", "pore_volume_change_m2"});
+                                          "target_stress_pa", "settlement_reference_m", "pore_volume_change_m2"});
   PvdSeries pvd(out / "consolidation.pvd");
   // Reference quantities of the initial state (recomputed identically on a restart).
   double water_mass0 = 0;
@@ -368,8 +367,9 @@ int run(const Options& opt) {
     depths[k] = std::min(s.geometry.height, double(k) * s.output.profile_spacing);
     probes[k] = Vec<2, double>(0.5 * s.geometry.width, s.geometry.height - depths[k]);
   }
-  const verification::Biot1D terzaghi(s.geometry.height, s.constrained_modulus(), std::numeric_limits<double>::infinity(),
-                                      s.soil.porosity, s.soil.conductivity, s.water.density * 9.81);
+  const verification::Biot1D terzaghi(s.geometry.height, s.constrained_modulus(),
+                                      std::numeric_limits<double>::infinity(), s.soil.porosity, s.soil.conductivity,
+                                      s.water.density * 9.81);
 
   auto write_profile = [&](double t) {
     step.evaluate(m);  // fresh halo, cells and pressures at the current state
@@ -417,8 +417,7 @@ int run(const Options& opt) {
     ls.next_vtu = s.output.vtu_interval;
   }
   const double ckpt_interval = s.output.checkpoint_interval;
-  double next_checkpoint =
-      ckpt_interval > 0 ? (std::floor(m.time / ckpt_interval + 1e-9) + 1.0) * ckpt_interval : 0.0;
+  double next_checkpoint = ckpt_interval > 0 ? (std::floor(m.time / ckpt_interval + 1e-9) + 1.0) * ckpt_interval : 0.0;
   const fs::path checkpoint_path = out / "checkpoint.ckpt";
 
   // Blow-up detection: every field finite, every particle within the domain enlarged by the
@@ -563,8 +562,9 @@ int run(const Options& opt) {
   std::printf("  worst for t >= 0.5 s: %.2f %% of the load (at t = %g s)\n", 100 * ls.worst_late, ls.worst_late_time);
   std::printf("  settlement %.4e m, Biot for the applied load %.4e m: error %.2f %%\n", settle, settle_ref,
               100 * (settle - settle_ref) / settle_ref);
-  std::printf("  outflow %.4e m^2/m, settlement x width %.4e m^2/m (ratio %.4f), pore volume change %.4e (ratio %.4f)\n",
-              q, vol, q / vol, dpore, q / dpore);
+  std::printf(
+      "  outflow %.4e m^2/m, settlement x width %.4e m^2/m (ratio %.4f), pore volume change %.4e (ratio %.4f)\n", q,
+      vol, q / vol, dpore, q / dpore);
   std::printf("  plate stress %.1f Pa (target %.1f Pa); within 1 %% of the target from t = %s\n",
               plate.measured_stress(), s.load.stress,
               ls.rise_time >= 0 ? std::to_string(ls.rise_time).c_str() : "never");
@@ -583,8 +583,10 @@ int run(const Options& opt) {
   if (opt.plots) {
     write_plots(out, s);
     const std::string cmd = "cd '" + out.string() + "' && command -v gnuplot >/dev/null 2>&1 && gnuplot plots.gp";
-    if (std::system(cmd.c_str()) != 0) std::printf("  (gnuplot not available or failed: no PNG figures)\n");
-    else std::printf("  figures: profiles.png, history.png, field_*.png\n");
+    if (std::system(cmd.c_str()) != 0)
+      std::printf("  (gnuplot not available or failed: no PNG figures)\n");
+    else
+      std::printf("  figures: profiles.png, history.png, field_*.png\n");
   }
   if (opt.check_pressure > 0 && ls.worst_late > opt.check_pressure) {
     std::fprintf(stderr, "consolidation: pore pressure error %.2f %% of the load exceeds the bound %.2f %%\n",
@@ -604,8 +606,7 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", opt.output, "Output directory (overrides output.directory)");
   app.add_option("--spacing", opt.spacing, "Particle spacing in m (overrides geometry.spacing)")->check(positive);
   app.add_option("--end-time", opt.end_time, "Simulated time in s (overrides numerics.end_time)")->check(positive);
-  app.add_option("--threads", opt.threads, "OpenMP threads, 0 = all (overrides numerics.threads)")
-      ->check(non_negative);
+  app.add_option("--threads", opt.threads, "OpenMP threads, 0 = all (overrides numerics.threads)")->check(non_negative);
   app.add_flag("!--no-plots", opt.plots, "Do not run gnuplot for the PNG figures");
   app.add_flag("!--no-vtu", opt.vtu, "Do not write VTU snapshots");
   app.add_flag("-q,--quiet", opt.quiet, "No progress lines");

@@ -164,17 +164,18 @@ int geostatic(const Common& c, const GeostaticOptions& o) {
   for (const auto& x : r.plate_history) plate.add_row({x[0], x[1]});
   plate.write();
   std::ostringstream sum;
-  sum << "stage1_p_error = " << r.p_error << "\nstage1_sigma_v_error = " << r.sv_error << "\nstage1_k0_error = "
-      << r.k0_error << "\nstage1_p_drift = " << r.p_drift << "\nstage1_max_displacement_m = " << r.displacement
+  sum << "stage1_p_error = " << r.p_error << "\nstage1_sigma_v_error = " << r.sv_error
+      << "\nstage1_k0_error = " << r.k0_error << "\nstage1_p_drift = " << r.p_drift
+      << "\nstage1_max_displacement_m = " << r.displacement
       << "\nstage1_displacement_over_self_weight_settlement = " << r.displacement / r.settle_scale << "\n";
   for (const auto& p : r.profiles) sum << "stage2_error_t" << p.time << " = " << p.worst << "\n";
-  sum << "stage2_worst_late = " << r.worst_late << "\nsteps = " << r.steps << "\nwall_s = " << r.wall_seconds
-      << "\n";
+  sum << "stage2_worst_late = " << r.worst_late << "\nsteps = " << r.steps << "\nwall_s = " << r.wall_seconds << "\n";
   write_summary(out, sum.str());
   std::ostringstream g;
   g << "set datafile separator ','\nset terminal pngcairo size 900,700 font ',11'\nset output 'profiles.png'\n"
     << "set title 'Two-stage run: excess pore pressure over the geostatic state, SPH (points) vs Biot (lines)'\n"
-    << "set xlabel 'excess pore pressure [kPa]'\nset ylabel 'depth [m]'\nset yrange [*:*] reverse\nset key outside\nplot ";
+    << "set xlabel 'excess pore pressure [kPa]'\nset ylabel 'depth [m]'\nset yrange [*:*] reverse\nset key "
+       "outside\nplot ";
   for (std::size_t k = 0; k < r.profiles.size(); ++k) {
     const double t = r.profiles[k].time;
     g << (k ? ", " : "") << "'profiles.csv' using ($1>" << t - 1e-3 << " && $1<" << t + 1e-3
@@ -219,10 +220,11 @@ int seepage(const Common& c, const SeepageOptions& o) {
   CsvWriter prof(out / "profile.csv", {"y_m", "p_excess_pa", "p_excess_ref_pa", "v_water_m_s"});
   for (const auto& x : r.profile) prof.add_row({x.y, x.p_excess, x.p_excess_ref, x.v_water});
   prof.write();
-  std::printf("seepage: i = %g (i_c = %g): q = %.5e m/s vs k i = %.5e (%+.2f %%); profile error %.2f %%, "
-              "linearity %.2f %%; base stress %.1f Pa vs %.1f Pa; lift %.3e m; heaved: %s\n",
-              r.gradient, r.i_c, r.flux, r.flux_ref, 100 * (r.flux / r.flux_ref - 1), 100 * r.profile_error,
-              100 * r.linearity_error, r.base_stress, r.base_stress_ref, r.lift, r.heaved() ? "yes" : "no");
+  std::printf(
+      "seepage: i = %g (i_c = %g): q = %.5e m/s vs k i = %.5e (%+.2f %%); profile error %.2f %%, "
+      "linearity %.2f %%; base stress %.1f Pa vs %.1f Pa; lift %.3e m; heaved: %s\n",
+      r.gradient, r.i_c, r.flux, r.flux_ref, 100 * (r.flux / r.flux_ref - 1), 100 * r.profile_error,
+      100 * r.linearity_error, r.base_stress, r.base_stress_ref, r.lift, r.heaved() ? "yes" : "no");
   if (c.check && std::abs(r.flux / r.flux_ref - 1) > 0.02) return kRunFailed;
   return 0;
 }
@@ -320,21 +322,22 @@ int mandel(const Common& c, const MandelOptions& o) {
               mc.base.geometry.width, mc.base.geometry.height, mc.base.geometry.spacing, mc.base.soil.conductivity,
               mc.base.load.stress, mc.base.load.ramp_time, mc.end_time);
   const MandelResult r = run_mandel(mc, progress_line);
-  CsvWriter csv(out / "history.csv", {"time_s", "p_centre_pa", "p_centre_mandel_pa", "p_half_pa", "p_half_mandel_pa",
-                                      "plate_stress_pa"});
+  CsvWriter csv(out / "history.csv",
+                {"time_s", "p_centre_pa", "p_centre_mandel_pa", "p_half_pa", "p_half_mandel_pa", "plate_stress_pa"});
   for (const auto& x : r.samples)
     csv.add_row({x.time, x.p_centre, x.p_centre_ref, x.p_half, x.p_half_ref, x.plate_stress});
   csv.write();
   std::ostringstream sum;
   sum << "nu = " << r.nu << "\nnu_u = " << r.nu_u << "\nskempton_B = " << r.skempton
-      << "\nconsolidation_m2_s = " << r.consolidation << "\np0_pa = " << r.p0 << "\ncompare_from_s = "
-      << mc.compare_from << "\nerror_centre = " << r.error_centre << "\nerror_centre_time_s = " << r.error_centre_time
-      << "\nerror_half = " << r.error_half << "\nerror_half_time_s = " << r.error_half_time
-      << "\npeak_sph_over_p0 = " << r.peak_sph << "\npeak_sph_time_s = " << r.peak_sph_time
-      << "\npeak_reference_over_p0 = " << r.peak_ref << "\npeak_reference_time_s = " << r.peak_ref_time
-      << "\npeak_step_series_over_p0 = " << r.peak_step << "\npeak_step_series_time_s = " << r.peak_step_time
-      << "\nremoved_water_kg_per_m = " << r.removed_water << "\nparticles = " << r.particles << "\ndt_s = " << r.dt
-      << "\nsteps = " << r.steps << "\nwall_s = " << r.wall_seconds << "\n";
+      << "\nconsolidation_m2_s = " << r.consolidation << "\np0_pa = " << r.p0
+      << "\ncompare_from_s = " << mc.compare_from << "\nerror_centre = " << r.error_centre
+      << "\nerror_centre_time_s = " << r.error_centre_time << "\nerror_half = " << r.error_half
+      << "\nerror_half_time_s = " << r.error_half_time << "\npeak_sph_over_p0 = " << r.peak_sph
+      << "\npeak_sph_time_s = " << r.peak_sph_time << "\npeak_reference_over_p0 = " << r.peak_ref
+      << "\npeak_reference_time_s = " << r.peak_ref_time << "\npeak_step_series_over_p0 = " << r.peak_step
+      << "\npeak_step_series_time_s = " << r.peak_step_time << "\nremoved_water_kg_per_m = " << r.removed_water
+      << "\nparticles = " << r.particles << "\ndt_s = " << r.dt << "\nsteps = " << r.steps
+      << "\nwall_s = " << r.wall_seconds << "\n";
   write_summary(out, sum.str());
   std::ostringstream g;
   g << "set datafile separator ','\nset terminal pngcairo size 1000,700 font ',11'\nset output 'mandel.png'\n"
@@ -382,22 +385,25 @@ int main(int argc, char** argv) {
   gsub->add_option("--geostatic-time", geo.geostatic_time, "Stage 1 length [s]")->check(CLI::PositiveNumber);
   gsub->add_option("--consolidation-time", geo.consolidation_time, "Stage 2 length [s]")->check(CLI::PositiveNumber);
   SeepageOptions sp;
-  auto* seep = app.add_subcommand("seepage", "Darcy seepage through a column with a head difference (see docs: "
-                                             "does not meet its bound yet)");
+  auto* seep = app.add_subcommand("seepage",
+                                  "Darcy seepage through a column with a head difference (see docs: "
+                                  "does not meet its bound yet)");
   common(seep);
   seep->add_option("--gradient", sp.gradient, "Hydraulic gradient i")->check(CLI::PositiveNumber);
   seep->add_flag("--relative", sp.relative, "The gradient is a multiple of i_c");
   seep->add_option("--end-time", sp.end_time, "Simulated time [s]")->check(CLI::PositiveNumber);
   seep->add_flag("--hold-skeleton", sp.hold, "Kinematically fixed skeleton");
   OedometerOptions oe;
-  auto* oed = app.add_subcommand("oedometer-3d", "The consolidation case in a 3-D column (free-slip walls, servo porous "
-                                                 "Plate<3>) against 1-D Biot");
+  auto* oed = app.add_subcommand("oedometer-3d",
+                                 "The consolidation case in a 3-D column (free-slip walls, servo porous "
+                                 "Plate<3>) against 1-D Biot");
   common(oed);
   oed->add_option("--width", oe.width, "Side of the square cross-section [m]")->check(CLI::PositiveNumber);
   oed->add_option("--end-time", oe.end_time, "Simulated time [s]")->check(CLI::PositiveNumber);
   MandelOptions mo;
-  auto* man = app.add_subcommand("mandel", "Mandel's problem (plane strain, servo plates, drained free sides) against "
-                                           "the Mandel series");
+  auto* man = app.add_subcommand("mandel",
+                                 "Mandel's problem (plane strain, servo plates, drained free sides) against "
+                                 "the Mandel series");
   common(man);
   man->add_option("--half-width", mo.half_width, "Half-width a [m] (default 5)")->check(CLI::PositiveNumber);
   man->add_option("--half-height", mo.half_height, "Half-height b [m] (default 0.5)")->check(CLI::PositiveNumber);

@@ -17,8 +17,8 @@ constexpr double kLambda = 5583e3, kShear = 8375e3, kRhoS = 2000, kRhoF = 1000, 
 struct Material {
   double lambda = kLambda;
   double shear = kShear;
-  double sound_speed = 97.5;    // c_f [m/s]
-  double conductivity = 1e-2;   // k [m/s]
+  double sound_speed = 97.5;   // c_f [m/s]
+  double conductivity = 1e-2;  // k [m/s]
   [[nodiscard]] double p_wave_modulus() const { return lambda + 2 * shear; }
   [[nodiscard]] double poisson() const { return lambda / (2 * (lambda + shear)); }
 };

@@ -113,13 +113,14 @@ TEST_CASE("water drained through a porous plate accounts for the pore volume los
   const double outflow_corrected = mass0 / kRhoF - v_in;
   const double dpv = pv0 - pore_volume(m);
   const double settlement = plate.displacement();
-  std::printf("[drainage] t = %.3f s (consolidation 99 %% at %.3f s), sigma_g = %.4g Pa, measured %.4g Pa; settlement "
-              "%.5g m (sigma H/M = %.5g m); removed mass %.4g kg/m; max |p| %.3g Pa = %.2e sigma_g; "
-              "outflow %.6g m^2, corrected %.6g m^2 (linearised correction %.3g), pore-volume loss %.6g m^2: "
-              "error %+.3f %% raw, %+.3f %% corrected; mass balance %.2e\n",
-              m.time, t_consolidation, sigma_g, plate.measured_stress(), settlement, sigma_g * height / modulus,
-              plate.removed_water_mass(), p_max, p_max / sigma_g, outflow, outflow_corrected, linear_corr, dpv,
-              100 * (outflow - dpv) / dpv, 100 * (outflow_corrected - dpv) / dpv, worst_balance);
+  std::printf(
+      "[drainage] t = %.3f s (consolidation 99 %% at %.3f s), sigma_g = %.4g Pa, measured %.4g Pa; settlement "
+      "%.5g m (sigma H/M = %.5g m); removed mass %.4g kg/m; max |p| %.3g Pa = %.2e sigma_g; "
+      "outflow %.6g m^2, corrected %.6g m^2 (linearised correction %.3g), pore-volume loss %.6g m^2: "
+      "error %+.3f %% raw, %+.3f %% corrected; mass balance %.2e\n",
+      m.time, t_consolidation, sigma_g, plate.measured_stress(), settlement, sigma_g * height / modulus,
+      plate.removed_water_mass(), p_max, p_max / sigma_g, outflow, outflow_corrected, linear_corr, dpv,
+      100 * (outflow - dpv) / dpv, 100 * (outflow_corrected - dpv) / dpv, worst_balance);
   CHECK(worst_balance <= 1e-13);
   CHECK(p_max <= 0.01 * sigma_g);  // the excess pore pressure has dissipated
   CHECK(std::abs(outflow - dpv) <= 0.01 * dpv);

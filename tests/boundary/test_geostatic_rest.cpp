@@ -31,37 +31,34 @@ using PaperStep = PaperMixtureStep<Box<Dim>>;
 /// diffusion; artificial pressure and stress, which the negative ghost pressures and tensile
 /// ghost stresses above a drained plate would trigger): the boundary handlers' share alone.
 template <int Dim>
-using HandlerStep = SteppingPolicy<Box<Dim>, terms::MassAndPorosity, terms::EffectiveStressRate,
-                                   terms::EffectiveStressDivergence, terms::SoilArtificialViscosity,
-                                   terms::WaterPressureGradient, terms::WaterArtificialViscosity,
-                                   terms::WaterViscousStress, terms::PorePressureCoupling, terms::DarcyDrag,
-                                   terms::Gravity>;
+using HandlerStep =
+    SteppingPolicy<Box<Dim>, terms::MassAndPorosity, terms::EffectiveStressRate, terms::EffectiveStressDivergence,
+                   terms::SoilArtificialViscosity, terms::WaterPressureGradient, terms::WaterArtificialViscosity,
+                   terms::WaterViscousStress, terms::PorePressureCoupling, terms::DarcyDrag, terms::Gravity>;
 
 enum class Assembly { paper, handlers };
 
 template <Assembly A, int Dim>
 auto make_step(Box<Dim> b) {
   if constexpr (A == Assembly::paper) {
-    return PaperStep<Dim>(std::move(b), terms::MassAndPorosity{}, terms::DensityDiffusion{},
-                          terms::EffectiveStressRate{}, terms::EffectiveStressDivergence{},
-                          terms::SoilArtificialViscosity{}, terms::SoilArtificialStress{},
-                          terms::WaterPressureGradient{}, terms::WaterArtificialViscosity{},
-                          terms::WaterArtificialPressure{}, terms::WaterViscousStress{}, terms::PorePressureCoupling{},
-                          terms::DarcyDrag{}, terms::Gravity{});
+    return PaperStep<Dim>(
+        std::move(b), terms::MassAndPorosity{}, terms::DensityDiffusion{}, terms::EffectiveStressRate{},
+        terms::EffectiveStressDivergence{}, terms::SoilArtificialViscosity{}, terms::SoilArtificialStress{},
+        terms::WaterPressureGradient{}, terms::WaterArtificialViscosity{}, terms::WaterArtificialPressure{},
+        terms::WaterViscousStress{}, terms::PorePressureCoupling{}, terms::DarcyDrag{}, terms::Gravity{});
   } else {
-    return HandlerStep<Dim>(std::move(b), terms::MassAndPorosity{}, terms::EffectiveStressRate{},
-                            terms::EffectiveStressDivergence{}, terms::SoilArtificialViscosity{},
-                            terms::WaterPressureGradient{}, terms::WaterArtificialViscosity{},
-                            terms::WaterViscousStress{}, terms::PorePressureCoupling{}, terms::DarcyDrag{},
-                            terms::Gravity{});
+    return HandlerStep<Dim>(
+        std::move(b), terms::MassAndPorosity{}, terms::EffectiveStressRate{}, terms::EffectiveStressDivergence{},
+        terms::SoilArtificialViscosity{}, terms::WaterPressureGradient{}, terms::WaterArtificialViscosity{},
+        terms::WaterViscousStress{}, terms::PorePressureCoupling{}, terms::DarcyDrag{}, terms::Gravity{});
   }
 }
 
 struct Profile {
-  double p_err = 0;      // max |p − γ_w z| / max p
-  double p_err_tait = 0; // max |p − p_Tait(z)| / max p
-  double sv_err = 0;     // max |σ′_v + γ′ z| / max |σ′_v|
-  double k0_err = 0;     // max |σ′_h/σ′_v − K₀| / K₀ (deeper than one support radius)
+  double p_err = 0;       // max |p − γ_w z| / max p
+  double p_err_tait = 0;  // max |p − p_Tait(z)| / max p
+  double sv_err = 0;      // max |σ′_v + γ′ z| / max |σ′_v|
+  double k0_err = 0;      // max |σ′_h/σ′_v − K₀| / K₀ (deeper than one support radius)
 };
 
 // The column: `width` across (in x, and z in 3-D), `height` along y, gravity along −y; ghost
@@ -135,9 +132,12 @@ void check_rest(const char* label, double height) {
     }
     return pr;
   };
-  const std::vector<V> xs0(m.soil.template get<field::Position>().begin(), m.soil.template get<field::Position>().end());
-  const std::vector<V> xw0(m.water.template get<field::Position>().begin(), m.water.template get<field::Position>().end());
-  const std::vector<double> p0(m.water.template get<field::Pressure>().begin(), m.water.template get<field::Pressure>().end());
+  const std::vector<V> xs0(m.soil.template get<field::Position>().begin(),
+                           m.soil.template get<field::Position>().end());
+  const std::vector<V> xw0(m.water.template get<field::Position>().begin(),
+                           m.water.template get<field::Position>().end());
+  const std::vector<double> p0(m.water.template get<field::Pressure>().begin(),
+                               m.water.template get<field::Pressure>().end());
 
   const double dt = step.time_step(m).dt;
   const double c_u = std::sqrt((mat.p_wave_modulus() + kRhoF * mat.sound_speed * mat.sound_speed / kN0) /
@@ -186,13 +186,15 @@ void check_rest(const char* label, double height) {
   const double k_f = kRhoF * mat.sound_speed * mat.sound_speed;
   const double water_scale = 0.01 * p_max * height * kN0 / k_f;
   const double soil_scale = 0.01 * sv_max * height / mat.p_wave_modulus();
-  std::printf("[rest] %s: %d transits (%.4g s): p vs gamma_w z: start %.3f %%, early %.3f %%, late %.3f %% of max p "
-              "(vs compressible Tait profile: late %.3f %%); sigma'_v vs -gamma' z: early %.3f %%, late %.3f %% of max; "
-              "K0 ratio: late %.3f %%; p drift early->late %.3f %% of max p; max displacement %.3e m = %.3f x "
-              "gamma' H^2/(2M) (soil %.3e m = %.3f x its 1 %% scale, water %.3e m = %.3f x its 1 %% scale), early->late %.3e m\n",
-              label, transits, m.time, 100 * start.p_err, 100 * early.p_err, 100 * late.p_err, 100 * late.p_err_tait,
-              100 * early.sv_err, 100 * late.sv_err, 100 * late.k0_err, 100 * drift_p, disp, disp / settle_scale,
-              disp_s, disp_s / soil_scale, disp_w, disp_w / water_scale, drift_x);
+  std::printf(
+      "[rest] %s: %d transits (%.4g s): p vs gamma_w z: start %.3f %%, early %.3f %%, late %.3f %% of max p "
+      "(vs compressible Tait profile: late %.3f %%); sigma'_v vs -gamma' z: early %.3f %%, late %.3f %% of max; "
+      "K0 ratio: late %.3f %%; p drift early->late %.3f %% of max p; max displacement %.3e m = %.3f x "
+      "gamma' H^2/(2M) (soil %.3e m = %.3f x its 1 %% scale, water %.3e m = %.3f x its 1 %% scale), early->late %.3e "
+      "m\n",
+      label, transits, m.time, 100 * start.p_err, 100 * early.p_err, 100 * late.p_err, 100 * late.p_err_tait,
+      100 * early.sv_err, 100 * late.sv_err, 100 * late.k0_err, 100 * drift_p, disp, disp / settle_scale, disp_s,
+      disp_s / soil_scale, disp_w, disp_w / water_scale, drift_x);
   CHECK(late.p_err <= 0.01);
   CHECK(late.sv_err <= 0.01);
   CHECK(late.k0_err <= 0.05);

@@ -21,8 +21,7 @@ using ServoStep = SteppingPolicy<Boundaries<GhostBox<2>>, terms::MassAndPorosity
                                  terms::EffectiveStressDivergence, terms::SoilArtificialViscosity>;
 }  // namespace
 
-TEST_CASE("a servo plate reaches and holds its target stress with the time constant of its gain",
-          "[boundary][servo]") {
+TEST_CASE("a servo plate reaches and holds its target stress with the time constant of its gain", "[boundary][servo]") {
   const Material mat;
   const double dd = 0.1, width = 0.6, height = 2.0;
   const double sigma_g = 20e3;  // target [Pa], compressive positive
@@ -99,12 +98,13 @@ TEST_CASE("a servo plate reaches and holds its target stress with the time const
   }
   REQUIRE(interior > 0);
   const double syy_mean = syy_sum / interior;
-  std::printf("[servo] alpha = %.4g, tau = %.4g s = %.1f wave transits; settling time (1 %%) %.4g s, "
-              "theory tau ln 100 = %.4g s (ratio %.3f); last part: mean %.5g Pa (%+.3f %%), spread [%+.3f, %+.3f] %%; "
-              "interior sigma'_yy mean %+.3f %%, worst %.3f %% off -sigma_g\n",
-              alpha, tau, tau / transit, t_settle, t_settle_theory, t_settle / t_settle_theory, mean,
-              100 * (mean - sigma_g) / sigma_g, 100 * (lo - sigma_g) / sigma_g, 100 * (hi - sigma_g) / sigma_g,
-              100 * (syy_mean + sigma_g) / sigma_g, 100 * worst);
+  std::printf(
+      "[servo] alpha = %.4g, tau = %.4g s = %.1f wave transits; settling time (1 %%) %.4g s, "
+      "theory tau ln 100 = %.4g s (ratio %.3f); last part: mean %.5g Pa (%+.3f %%), spread [%+.3f, %+.3f] %%; "
+      "interior sigma'_yy mean %+.3f %%, worst %.3f %% off -sigma_g\n",
+      alpha, tau, tau / transit, t_settle, t_settle_theory, t_settle / t_settle_theory, mean,
+      100 * (mean - sigma_g) / sigma_g, 100 * (lo - sigma_g) / sigma_g, 100 * (hi - sigma_g) / sigma_g,
+      100 * (syy_mean + sigma_g) / sigma_g, 100 * worst);
   INFO("settling time " << t_settle << " s, tau ln 100 = " << t_settle_theory << " s");
   CHECK(std::abs(t_settle - t_settle_theory) <= 0.2 * t_settle_theory);
   INFO("held stress mean " << mean << " Pa, range [" << lo << ", " << hi << "] Pa, target " << sigma_g);

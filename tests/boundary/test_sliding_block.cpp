@@ -25,11 +25,11 @@ constexpr double kDd = 0.1, kLength = 1.0, kHeight = 0.5, kDepth = 0.3;
 
 struct SlideResult {
   double t_end = 0;
-  double v_abs_max = 0;      // largest |mean tangential velocity| over the run [m/s]
+  double v_abs_max = 0;          // largest |mean tangential velocity| over the run [m/s]
   double x_half = 0, x_end = 0;  // mean tangential displacement at t_end/2 and t_end [m]
-  double accel = 0;          // fitted mean tangential acceleration after settling [m/s²]
-  double mean_stress = 0;    // plate's measured normal stress, averaged after settling [Pa]
-  double penetration = 0;    // Plate::max_penetration_ratio()
+  double accel = 0;              // fitted mean tangential acceleration after settling [m/s²]
+  double mean_stress = 0;        // plate's measured normal stress, averaged after settling [Pa]
+  double penetration = 0;        // Plate::max_penetration_ratio()
 };
 
 template <int Dim>
@@ -129,11 +129,12 @@ void check_stick() {
   const double u_el = rho_s * kG * std::sin(theta) * kHeight * kHeight / (3 * kShear);
   const double late = r.x_end - r.x_half;
   const double weight = rho_s * kLength * kHeight * kG * std::cos(theta) / kLength;
-  std::printf("[sliding] %d-D stick: theta = %.2f deg, mu = %.2f: |v|max/(g sin(theta) t) = %.3e; displacement over "
-              "the second half %.3e m = %.2f x the elastic bound 2 u_el = %.3e m; plate stress / weight = %.4f; "
-              "max penetration/d0 = %.3e (varsigma = %.2f)\n",
-              Dim, theta / deg, mu, r.v_abs_max / v_free, late, late / (2 * u_el), 2 * u_el, r.mean_stress / weight,
-              r.penetration, varsigma);
+  std::printf(
+      "[sliding] %d-D stick: theta = %.2f deg, mu = %.2f: |v|max/(g sin(theta) t) = %.3e; displacement over "
+      "the second half %.3e m = %.2f x the elastic bound 2 u_el = %.3e m; plate stress / weight = %.4f; "
+      "max penetration/d0 = %.3e (varsigma = %.2f)\n",
+      Dim, theta / deg, mu, r.v_abs_max / v_free, late, late / (2 * u_el), 2 * u_el, r.mean_stress / weight,
+      r.penetration, varsigma);
   INFO("max |v| " << r.v_abs_max << " m/s against g sin(theta) t = " << v_free);
   CHECK(r.v_abs_max <= 1e-2 * v_free);
   INFO("mean displacement over the second half " << late << " m, elastic bound 2 u_el = " << 2 * u_el << " m");
@@ -154,9 +155,10 @@ void check_slide() {
     const double expected = kG * (std::sin(theta) - mu * std::cos(theta));
     const double err = (r.accel - expected) / expected;
     const double weight = rho_s * kLength * kHeight * kG * std::cos(theta) / kLength;
-    std::printf("[sliding] %d-D slide: theta = %.1f deg, mu = %.2f, varsigma = %.2f: a = %.5f m/s^2, theory %.5f, "
-                "error %+.3f %%; plate stress / weight = %.4f; max penetration/d0 = %.3e\n",
-                Dim, theta / deg, mu, varsigma, r.accel, expected, 100 * err, r.mean_stress / weight, r.penetration);
+    std::printf(
+        "[sliding] %d-D slide: theta = %.1f deg, mu = %.2f, varsigma = %.2f: a = %.5f m/s^2, theory %.5f, "
+        "error %+.3f %%; plate stress / weight = %.4f; max penetration/d0 = %.3e\n",
+        Dim, theta / deg, mu, varsigma, r.accel, expected, 100 * err, r.mean_stress / weight, r.penetration);
     INFO("varsigma " << varsigma << ": fitted acceleration " << r.accel << " m/s^2, theory " << expected);
     CHECK(std::abs(err) <= 0.02);
     INFO("plate stress " << r.mean_stress << " Pa, weight per area " << weight << " Pa");

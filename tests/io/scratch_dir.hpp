@@ -1,6 +1,8 @@
 #pragma once
 // A fresh directory under the system temp directory for one test case, removed on scope exit,
 // so tests can run in parallel (ctest -j, several build trees) without seeing each other's files.
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -10,8 +12,6 @@
 #include <system_error>
 #include <vector>
 
-#include <unistd.h>
-
 namespace sphmix_test {
 
 class ScratchDir {
@@ -19,9 +19,8 @@ class ScratchDir {
   explicit ScratchDir(const std::string& name) {
     static std::atomic<int> counter{0};
     const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
-    path_ = std::filesystem::temp_directory_path() /
-            ("sphmix_io_" + name + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + "_" +
-             std::to_string(now));
+    path_ = std::filesystem::temp_directory_path() / ("sphmix_io_" + name + "_" + std::to_string(::getpid()) + "_" +
+                                                      std::to_string(counter++) + "_" + std::to_string(now));
     std::filesystem::create_directories(path_);
   }
   ScratchDir(const ScratchDir&) = delete;

@@ -1,8 +1,8 @@
 // AtomicFile: the target only ever holds a complete version; no temporary file outlives the
 // AtomicFile, whether it committed, was destroyed early, or unwound through an exception.
-#include <sphmix/io/atomic_file.hpp>
-
 #include "scratch_dir.hpp"
+
+#include <sphmix/io/atomic_file.hpp>
 
 #include <catch2/catch.hpp>
 

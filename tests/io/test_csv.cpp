@@ -1,7 +1,7 @@
 // CsvWriter: header, one line per row, values that read back exactly, whole-file rewrites.
-#include <sphmix/io/csv.hpp>
-
 #include "scratch_dir.hpp"
+
+#include <sphmix/io/csv.hpp>
 
 #include <catch2/catch.hpp>
 

@@ -1,10 +1,10 @@
 // write_vtu / PvdSeries: the files are parsed back and checked for what ParaView relies on:
 // point and cell counts equal to the owned particles, one array per field with the right
 // component count, type and values, halo copies absent, series entries in time order.
+#include "scratch_dir.hpp"
+
 #include <sphmix/io/vtu.hpp>
 #include <sphmix/physics/fields.hpp>
-
-#include "scratch_dir.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -141,9 +141,9 @@ TEST_CASE("vtu: counts, components, values; halo copies left out", "[io][vtu]") 
     const char* type;
     int components;
   };
-  const Expect expected[] = {{"global_id", "UInt64", 1}, {"position", "Float64", 3},
-                             {"velocity", "Float64", 3},  {"mass", "Float64", 1},
-                             {"density", "Float64", 1},   {"porosity", "Float64", 1},
+  const Expect expected[] = {{"global_id", "UInt64", 1},         {"position", "Float64", 3},
+                             {"velocity", "Float64", 3},         {"mass", "Float64", 1},
+                             {"density", "Float64", 1},          {"porosity", "Float64", 1},
                              {"effective_stress", "Float64", 9}, {"excess_pore_pressure", "Float64", 1},
                              {"with_halo", "Float64", 1}};
   CHECK(pd.size() == std::size(expected));
@@ -296,8 +296,8 @@ TEST_CASE("pvd: rewritten after each add, entries in time order", "[io][pvd]") {
   entries = parse_pvd(doc);
   REQUIRE(entries.size() == 6);
   for (std::size_t k = 1; k < entries.size(); ++k) CHECK(entries[k - 1].time <= entries[k].time);
-  const std::vector<std::string> files{"soil_0.vtu", "water_0.vtu", "soil_1b.vtu",
-                                       "water_1.vtu", "soil_2.vtu", "water_2.vtu"};
+  const std::vector<std::string> files{"soil_0.vtu",  "water_0.vtu", "soil_1b.vtu",
+                                       "water_1.vtu", "soil_2.vtu",  "water_2.vtu"};
   for (std::size_t k = 0; k < entries.size(); ++k) {
     INFO(k);
     CHECK(entries[k].file == files[k]);

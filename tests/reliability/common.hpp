@@ -20,7 +20,10 @@ inline ConsolidationScenario coarse_scenario() {
 
 struct Run {
   explicit Run(const ConsolidationScenario& sc)
-      : s(sc), m(make_consolidation_mixture(s)), dt(consolidation_time_step(s, m).dt), step(make_consolidation_step(s, dt)) {}
+      : s(sc),
+        m(make_consolidation_mixture(s)),
+        dt(consolidation_time_step(s, m).dt),
+        step(make_consolidation_step(s, dt)) {}
   ConsolidationScenario s;
   ConsolidationMixture m;
   double dt;

@@ -14,8 +14,8 @@
 #include <vector>
 
 using namespace sphmix;
-using sphmix_test::Run;
 using Catch::Matchers::Contains;
+using sphmix_test::Run;
 
 namespace {
 
@@ -151,9 +151,7 @@ TEST_CASE("checkpoint files: round trip, truncation and corruption", "[checkpoin
   const std::string bytes = r.checkpoint();
   const auto expect = mixture_checkpoint_expect<ConsolidationMixture>(fnv1a64(results_fingerprint_text(r.s)));
   const auto path = dir / "run.ckpt";
-  auto write = [&](const std::string& content) {
-    std::ofstream(path, std::ios::binary) << content;
-  };
+  auto write = [&](const std::string& content) { std::ofstream(path, std::ios::binary) << content; };
 
   SECTION("written atomically and read back") {
     CheckpointWriter w(mixture_checkpoint_header(r.m, expect.scenario_hash));
@@ -167,7 +165,8 @@ TEST_CASE("checkpoint files: round trip, truncation and corruption", "[checkpoin
     CHECK(in.header().scalar_size == 8);
   }
   SECTION("truncated anywhere: named as truncated") {
-    for (const std::size_t keep : {std::size_t(0), std::size_t(7), std::size_t(71), bytes.size() / 2, bytes.size() - 1}) {
+    for (const std::size_t keep :
+         {std::size_t(0), std::size_t(7), std::size_t(71), bytes.size() / 2, bytes.size() - 1}) {
       write(bytes.substr(0, keep));
       INFO("kept " << keep << " of " << bytes.size() << " bytes");
       CHECK_THROWS_AS(CheckpointReader::open(path, expect), CheckpointError);

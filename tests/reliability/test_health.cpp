@@ -9,8 +9,8 @@
 #include <limits>
 
 using namespace sphmix;
-using sphmix_test::Run;
 using Catch::Matchers::Contains;
+using sphmix_test::Run;
 
 namespace {
 
@@ -117,7 +117,8 @@ TEST_CASE("health: a collapsing stable time step names the fastest particle", "[
   CHECK_THAT(p->detail, Contains("fastest: water particle 8"));
 }
 
-TEST_CASE("a requested time step beyond the stability limit names the key, the value and the limit", "[health][scenario]") {
+TEST_CASE("a requested time step beyond the stability limit names the key, the value and the limit",
+          "[health][scenario]") {
   ConsolidationScenario s = sphmix_test::coarse_scenario();
   const ConsolidationMixture m = make_consolidation_mixture(s);
   // The limit is the coupled-wave CFL limit C h/c_u of the initial state (physics.md).
@@ -133,9 +134,9 @@ TEST_CASE("a requested time step beyond the stability limit names the key, the v
     FAIL("no ScenarioError");
   } catch (const ScenarioError& e) {
     CHECK(e.key() == "numerics.time_step");
-    CHECK_THAT(e.what(), Contains("numerics.time_step = " + detail::scenario::format_number(1.01 * automatic.dt) +
-                                  " is outside the allowed range [0, " + detail::scenario::format_number(automatic.dt) +
-                                  "]") &&
-                             Contains("coupled wave (CFL) with numerics.cfl = 0.25"));
+    CHECK_THAT(e.what(),
+               Contains("numerics.time_step = " + detail::scenario::format_number(1.01 * automatic.dt) +
+                        " is outside the allowed range [0, " + detail::scenario::format_number(automatic.dt) + "]") &&
+                   Contains("coupled wave (CFL) with numerics.cfl = 0.25"));
   }
 }

@@ -8,12 +8,12 @@
 #include <fstream>
 #include <string>
 
+using Catch::Matchers::Contains;
 using sphmix::ConsolidationScenario;
-using sphmix::ScenarioError;
 using sphmix::parse_consolidation_scenario;
+using sphmix::ScenarioError;
 using sphmix::to_toml;
 using sphmix::validate;
-using Catch::Matchers::Contains;
 
 namespace {
 
@@ -274,7 +274,8 @@ TEST_CASE("unknown keys and tables are rejected with a suggestion", "[scenario]"
   CHECK_THAT(parse_error("[soill]\nporosity = 0.3\n"), Contains("unknown table 'soill' (did you mean 'soil'?)"));
   CHECK_THAT(parse_error("[numerics]\ncfl_number = 0.2\n"),
              Contains("unknown key 'numerics.cfl_number' (did you mean 'numerics.cfl'?)"));
-  CHECK_THAT(parse_error("porosity = 0.3\n"), Contains("unknown top-level key 'porosity' (did you mean 'soil.porosity'?)"));
+  CHECK_THAT(parse_error("porosity = 0.3\n"),
+             Contains("unknown top-level key 'porosity' (did you mean 'soil.porosity'?)"));
   CHECK_THAT(parse_error("[soil.extra]\nx = 1\n"), Contains("unknown key 'soil.extra'"));
   CHECK_THAT(parse_error("soil = 3\n"), Contains("'soil' must be a table"));
 }
@@ -285,8 +286,10 @@ TEST_CASE("wrong types are named", "[scenario]") {
   CHECK_THAT(msg, Contains("soil.porosity"));
   CHECK_THAT(msg, Contains("\"0.33\""));
   CHECK_THAT(msg, Contains("expected a number, got a string"));
-  CHECK_THAT(parse_error("[numerics]\nthreads = 2.5\n"), Contains("numerics.threads = 2.5: expected an integer, got a float"));
-  CHECK_THAT(parse_error("[output]\ndirectory = 3\n"), Contains("output.directory = 3: expected a string, got an integer"));
+  CHECK_THAT(parse_error("[numerics]\nthreads = 2.5\n"),
+             Contains("numerics.threads = 2.5: expected an integer, got a float"));
+  CHECK_THAT(parse_error("[output]\ndirectory = 3\n"),
+             Contains("output.directory = 3: expected a string, got an integer"));
   CHECK_THAT(parse_error("[output]\nprofile_times = [0.1, \"x\"]\n"),
              Contains("output.profile_times[1] = \"x\": expected a number, got a string"));
   CHECK_THAT(parse_error("[output]\nprofile_times = 1.0\n"), Contains("expected an array of numbers, got a float"));
@@ -298,7 +301,8 @@ TEST_CASE("bad enum strings list the allowed values", "[scenario]") {
   CHECK_THAT(msg, Contains("numerics.drag = \"implict\""));
   CHECK_THAT(msg, Contains("\"implicit\", \"explicit\""));
   CHECK_THAT(msg, Contains("did you mean \"implicit\"?"));
-  CHECK_THAT(parse_error("[walls]\nslip = \"no-slip\"\n"), Contains("walls.slip = \"no-slip\" is not one of the allowed values \"free\", \"none\""));
+  CHECK_THAT(parse_error("[walls]\nslip = \"no-slip\"\n"),
+             Contains("walls.slip = \"no-slip\" is not one of the allowed values \"free\", \"none\""));
   CHECK_THAT(parse_error("[numerics]\ndiffusion_form = \"molteni\"\n"), Contains("\"antuono\", \"paper\""));
   CHECK_THAT(parse_error("[numerics]\ndrag = 1\n"), Contains("numerics.drag = 1: expected a string"));
 }
@@ -314,7 +318,8 @@ TEST_CASE("reading files", "[scenario]") {
     out << "[soil]\nporosity = 1.5\n";
   }
   CHECK_THROWS_AS(sphmix::read_consolidation_scenario(file), ScenarioError);
-  CHECK_THROWS_WITH(sphmix::read_consolidation_scenario(file), Contains(file.string() + ":2:12") && Contains("soil.porosity"));
+  CHECK_THROWS_WITH(sphmix::read_consolidation_scenario(file),
+                    Contains(file.string() + ":2:12") && Contains("soil.porosity"));
   std::filesystem::remove(file);
 }
 
@@ -344,16 +349,20 @@ TEST_CASE("toml++ sees only ASCII: non-ASCII text in strings and comments is kep
   // toml++ 3.3 reaches undefined behaviour when it classifies most non-ASCII characters
   // (fuzz/fuzz_scenario.cpp found it); the reader hands it an ASCII transcription.
   const auto unit = parse_error("[geometry]\nwidth = 20 m\xC2\xB2\n");
-  CHECK_THAT(unit, Contains("bad.toml:2:13: TOML syntax error: non-ASCII character U+00B2 outside a string or comment"));
+  CHECK_THAT(unit,
+             Contains("bad.toml:2:13: TOML syntax error: non-ASCII character U+00B2 outside a string or comment"));
   CHECK_THAT(parse_error("[geometry]\nwidth\xC2\xA7 = 20\n"), Contains("bad.toml:2:6:"));
   CHECK_THAT(parse_error("\xCC\xAA"), Contains("bad.toml:1:1: TOML syntax error: non-ASCII character U+032A"));
   CHECK_THAT(parse_error("\xFF[soil]\n"), Contains("byte 0xFF (not UTF-8 text)"));
   CHECK_THAT(parse_error("[output]\ndirectory = \"\xC3\"\n"), Contains("bad.toml:2:14:") && Contains("byte 0xC3"));
-  CHECK_THAT(parse_error("[output]\ndirectory = 'ab\xC3\xA9\n"), Contains("bad.toml:2:16:") && Contains("unterminated"));
+  CHECK_THAT(parse_error("[output]\ndirectory = 'ab\xC3\xA9\n"),
+             Contains("bad.toml:2:16:") && Contains("unterminated"));
   CHECK_THAT(parse_error("[output]\ndirectory = \"\\\xC3\xA9\"\n"), Contains("bad.toml:2:") && Contains("escape"));
   // Kept where TOML allows it: comments, basic, literal and multi-line strings, with the value
   // exactly as written (literal strings keep backslashes and quotes).
-  auto directory = [](const std::string& text) { return parse_consolidation_scenario(text, "ok.toml").output.directory; };
+  auto directory = [](const std::string& text) {
+    return parse_consolidation_scenario(text, "ok.toml").output.directory;
+  };
   const std::string word = "r\xC3\xA9sultats \xCE\x94t \xF0\x9F\x8C\x8A";  // résultats Δt 🌊
   CHECK(directory("# \xC2\xA7 comment \xC2\xB2\n[output] # \xCE\x94\ndirectory = \"" + word + "\"\n") == word);
   CHECK(directory("[output]\ndirectory = '" + word + "'\n") == word);
@@ -367,8 +376,9 @@ TEST_CASE("toml++ sees only ASCII: non-ASCII text in strings and comments is kep
 }
 
 TEST_CASE("scenario_key_location points into the file", "[scenario]") {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("sphmix_scenario_loc_" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+  const auto dir =
+      std::filesystem::temp_directory_path() /
+      ("sphmix_scenario_loc_" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
   std::filesystem::create_directories(dir);
   const auto file = dir / "s.toml";
   std::ofstream(file) << "[numerics]\n\ntime_step = 0.5\n";

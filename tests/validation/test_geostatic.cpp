@@ -18,11 +18,12 @@ TEST_CASE("geostatic rest under gravity, then consolidation on the equilibrated 
   c.consolidation_time = 1.0;
   c.profile_times = {0.5, 1.0};
   const GeostaticResult r = run_geostatic(c);
-  std::printf("[geostatic] stage 1 (%.2f s): p vs hydrostatic %.3f %%, sigma'_v vs geostatic %.3f %%, K0 %.3f %%, "
-              "p drift %.3f %% of max p, max displacement %.3e m = %.4f x gamma' H^2/(2M); stage 2: worst |p - p_Biot| "
-              "for t >= 0.5 s %.2f %% of the load; %ld steps, %.2f s\n",
-              c.geostatic_time, 100 * r.p_error, 100 * r.sv_error, 100 * r.k0_error, 100 * r.p_drift, r.displacement,
-              r.displacement / r.settle_scale, 100 * r.worst_late, r.steps, r.wall_seconds);
+  std::printf(
+      "[geostatic] stage 1 (%.2f s): p vs hydrostatic %.3f %%, sigma'_v vs geostatic %.3f %%, K0 %.3f %%, "
+      "p drift %.3f %% of max p, max displacement %.3e m = %.4f x gamma' H^2/(2M); stage 2: worst |p - p_Biot| "
+      "for t >= 0.5 s %.2f %% of the load; %ld steps, %.2f s\n",
+      c.geostatic_time, 100 * r.p_error, 100 * r.sv_error, 100 * r.k0_error, 100 * r.p_drift, r.displacement,
+      r.displacement / r.settle_scale, 100 * r.worst_late, r.steps, r.wall_seconds);
   CHECK(r.p_error <= 0.01);
   CHECK(r.sv_error <= 0.01);
   CHECK(r.k0_error <= 0.05);

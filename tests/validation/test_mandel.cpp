@@ -44,12 +44,13 @@ TEST_CASE("Mandel: undrained response and late decay follow the series", "[valid
   const MandelSample& t1 = at(r, 1.5);
   const MandelSample& t2 = at(r, 2.5);
   const double decay_sph = t2.p_centre / t1.p_centre, decay_ref = t2.p_centre_ref / t1.p_centre_ref;
-  std::printf("[mandel] nu %.3f nu_u %.3f B %.3f c %.3f m2/s p0 %.0f Pa; t = %.2f s: centre %.0f vs %.0f Pa; "
-              "decay %.2f -> %.2f s: %.4f vs %.4f; worst for t >= 0.3 s: centre %.2f %% (t = %.2f s), half-width "
-              "%.2f %% (t = %.2f s) of p0; peak %.4f p0 at %.2f s vs %.4f at %.2f s; %ld steps, %.2f s\n",
-              r.nu, r.nu_u, r.skempton, r.consolidation, r.p0, loaded.time, loaded.p_centre, loaded.p_centre_ref,
-              t1.time, t2.time, decay_sph, decay_ref, 100 * r.error_centre, r.error_centre_time, 100 * r.error_half,
-              r.error_half_time, r.peak_sph, r.peak_sph_time, r.peak_ref, r.peak_ref_time, r.steps, r.wall_seconds);
+  std::printf(
+      "[mandel] nu %.3f nu_u %.3f B %.3f c %.3f m2/s p0 %.0f Pa; t = %.2f s: centre %.0f vs %.0f Pa; "
+      "decay %.2f -> %.2f s: %.4f vs %.4f; worst for t >= 0.3 s: centre %.2f %% (t = %.2f s), half-width "
+      "%.2f %% (t = %.2f s) of p0; peak %.4f p0 at %.2f s vs %.4f at %.2f s; %ld steps, %.2f s\n",
+      r.nu, r.nu_u, r.skempton, r.consolidation, r.p0, loaded.time, loaded.p_centre, loaded.p_centre_ref, t1.time,
+      t2.time, decay_sph, decay_ref, 100 * r.error_centre, r.error_centre_time, 100 * r.error_half, r.error_half_time,
+      r.peak_sph, r.peak_sph_time, r.peak_ref, r.peak_ref_time, r.steps, r.wall_seconds);
   // The load is carried undrained at first: p at the centre is p₀ (B(1 + ν_u)σ/3) within 5 %.
   CHECK(std::abs(loaded.p_centre - loaded.p_centre_ref) <= 0.05 * r.p0);
   // The drained side: the pressure at half-width is below the centre's.

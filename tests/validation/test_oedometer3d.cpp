@@ -18,11 +18,12 @@ TEST_CASE("3-D oedometer: pore pressure in a narrow column follows 1-D Biot", "[
   c.end_time = 1.0;
   c.profile_times = {0.25, 0.5, 1.0};
   const Oedometer3DResult r = run_oedometer3d(c);
-  std::printf("[oedometer 3-D] %zu + %zu particles, dt = %.3e s: max |p - p_Biot| / load: t = 0.25 s %.2f %%, "
-              "0.5 s %.2f %%, 1 s %.2f %%; settlement %.4e m vs Biot %.4e m (%+.2f %%); %ld steps, %.2f s\n",
-              r.soil_particles, r.water_particles, r.dt, 100 * r.profiles.at(0).worst, 100 * r.profiles.at(1).worst,
-              100 * r.profiles.at(2).worst, r.settlement, r.settlement_ref, 100 * (r.settlement / r.settlement_ref - 1),
-              r.steps, r.wall_seconds);
+  std::printf(
+      "[oedometer 3-D] %zu + %zu particles, dt = %.3e s: max |p - p_Biot| / load: t = 0.25 s %.2f %%, "
+      "0.5 s %.2f %%, 1 s %.2f %%; settlement %.4e m vs Biot %.4e m (%+.2f %%); %ld steps, %.2f s\n",
+      r.soil_particles, r.water_particles, r.dt, 100 * r.profiles.at(0).worst, 100 * r.profiles.at(1).worst,
+      100 * r.profiles.at(2).worst, r.settlement, r.settlement_ref, 100 * (r.settlement / r.settlement_ref - 1),
+      r.steps, r.wall_seconds);
   REQUIRE(r.profiles.size() == 3);
   CHECK(r.worst_late <= 0.05);
   // The plate carries the load: the measured stress is within 5 % of the target at the end.

@@ -21,12 +21,12 @@ void check(const char* label) {
   const StepLoadResult r = run_step_load<Integrator>(c);
   const double err_p = r.base_pressure.frequency / r.f_ref - 1;
   const double err_s = r.settlement.frequency / r.f_ref - 1;
-  std::printf("[step load] %s: c_u = %.2f m/s, f_ref = c_u/4H = %.4f Hz; base pressure f = %.4f Hz (%+.2f %%), "
-              "log decrement %.3f; settlement f = %.4f Hz (%+.2f %%), log decrement %.3f; max base p / p0 = %.3f; "
-              "%ld steps, %.2f s\n",
-              label, r.c_u, r.f_ref, r.base_pressure.frequency, 100 * err_p, r.base_pressure.log_decrement,
-              r.settlement.frequency, 100 * err_s, r.settlement.log_decrement, r.p_base_max / r.p0, r.steps,
-              r.wall_seconds);
+  std::printf(
+      "[step load] %s: c_u = %.2f m/s, f_ref = c_u/4H = %.4f Hz; base pressure f = %.4f Hz (%+.2f %%), "
+      "log decrement %.3f; settlement f = %.4f Hz (%+.2f %%), log decrement %.3f; max base p / p0 = %.3f; "
+      "%ld steps, %.2f s\n",
+      label, r.c_u, r.f_ref, r.base_pressure.frequency, 100 * err_p, r.base_pressure.log_decrement,
+      r.settlement.frequency, 100 * err_s, r.settlement.log_decrement, r.p_base_max / r.p0, r.steps, r.wall_seconds);
   CHECK(std::abs(err_p) <= 0.05);
   CHECK(std::abs(err_s) <= 0.05);
   // It does ring: the base pressure overshoots the undrained p0 by far (2p0 undamped).

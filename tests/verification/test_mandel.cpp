@@ -38,8 +38,8 @@ struct MandelFd {
   /// Undrained pressure per unit σ: S p + β ε = 0 with ε = (βp − σ)/E′.
   [[nodiscard]] double undrained() const { return beta() / (eprime() * storage() + beta() * beta()); }
 
-  [[nodiscard]] std::vector<std::vector<double>> run(const std::vector<double>& times, const std::vector<double>& fractions,
-                                                     double dt) const {
+  [[nodiscard]] std::vector<std::vector<double>> run(const std::vector<double>& times,
+                                                     const std::vector<double>& fractions, double dt) const {
     const int nn = nodes;  // unknowns p_0 … p_{N−1}; p_N = 0
     const double h = a / nn, s = storage(), b = beta(), ep = eprime();
     std::vector<double> p(nn, undrained());
@@ -202,7 +202,8 @@ TEST_CASE("Mandel: Duhamel superposition reproduces the step response and is lin
   const LoadHistory step = LoadHistory::step(15e3, 0.2);
   for (double t : {0.1, 0.2, 0.7, 3.0}) {
     const auto p = m.p_profile(step, x, t);
-    for (std::size_t j = 0; j < x.size(); ++j) CHECK(p[j] == Approx(15e3 * m.p_step(x[j], t - 0.2)).margin(1e-9 * 15e3));
+    for (std::size_t j = 0; j < x.size(); ++j)
+      CHECK(p[j] == Approx(15e3 * m.p_step(x[j], t - 0.2)).margin(1e-9 * 15e3));
   }
   // A ramp over 0.5 s is the average of steps spread over it (midpoint rule on 2000 steps).
   const LoadHistory ramp = LoadHistory::ramp(15e3, 0.5);

@@ -13,6 +13,9 @@
 /// POSIX only (open/write/fsync/rename). One writer per target path at a time: two AtomicFiles
 /// for the same path in one process would share the temporary name.
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -21,9 +24,6 @@
 #include <string_view>
 #include <system_error>
 #include <utility>
-
-#include <fcntl.h>
-#include <unistd.h>
 
 namespace sphmix {
 

@@ -363,7 +363,8 @@ class CheckpointReader {
       if (end - at < 4) fail("malformed: section " + std::to_string(k) + " runs past the payload");
       const auto name_size = read_raw<std::uint32_t>(b, at);
       at += 4;
-      if (end - at < std::uint64_t(name_size) + 8) fail("malformed: section " + std::to_string(k) + " runs past the payload");
+      if (end - at < std::uint64_t(name_size) + 8)
+        fail("malformed: section " + std::to_string(k) + " runs past the payload");
       std::string name(b.substr(at, name_size));
       at += name_size;
       const auto size = read_raw<std::uint64_t>(b, at);
@@ -389,9 +390,8 @@ class CheckpointReader {
 template <class Set>
 void save_particles(CheckpointWriter& w, std::string_view phase, const Set& set) {
   const std::size_t n = set.owned_size();
-  set.for_each_field([&](auto tag, const auto& column) {
-    w.put_array(std::string(phase) + "." + decltype(tag)::label, column, n);
-  });
+  set.for_each_field(
+      [&](auto tag, const auto& column) { w.put_array(std::string(phase) + "." + decltype(tag)::label, column, n); });
 }
 
 /// Replaces the particles of `set` (halo dropped) by `count` owned particles read from the
@@ -542,7 +542,8 @@ void save_plate(CheckpointWriter& w, std::string_view name, const typename Plate
   w.put(p + "max_penetration", s.max_penetration);
   std::vector<T> history;
   history.reserve(5 * s.history.size());
-  for (const auto& h : s.history) history.insert(history.end(), {h.time, h.stress, h.target, h.displacement, h.velocity});
+  for (const auto& h : s.history)
+    history.insert(history.end(), {h.time, h.stress, h.target, h.displacement, h.velocity});
   w.put_array(p + "history", history);
   auto contact = [&](const std::string& what, const auto& rows) {
     std::vector<std::uint64_t> index;

@@ -60,8 +60,8 @@ class CsvWriter {
   void add_row(std::span<const double> values) {
     if (values.size() != columns_.size()) {
       throw std::invalid_argument("sphmix: CsvWriter '" + path_.string() + "': row has " +
-                                  std::to_string(values.size()) + " values for " +
-                                  std::to_string(columns_.size()) + " columns");
+                                  std::to_string(values.size()) + " values for " + std::to_string(columns_.size()) +
+                                  " columns");
     }
     // Rows are kept as text: write() then costs one copy per row, not a reformat of the table.
     detail::NumberFormatter fmt;
@@ -106,13 +106,15 @@ class CsvWriter {
     while (begin < text.size()) {
       const std::size_t end = text.find('\n', begin);
       if (end == std::string::npos) {
-        throw std::invalid_argument("sphmix: CsvWriter '" + path_.string() + "': restored rows do not end with a line break");
+        throw std::invalid_argument("sphmix: CsvWriter '" + path_.string() +
+                                    "': restored rows do not end with a line break");
       }
-      const auto fields = 1 + static_cast<std::size_t>(std::count(text.begin() + static_cast<std::ptrdiff_t>(begin),
-                                                                  text.begin() + static_cast<std::ptrdiff_t>(end), ','));
+      const auto fields =
+          1 + static_cast<std::size_t>(std::count(text.begin() + static_cast<std::ptrdiff_t>(begin),
+                                                  text.begin() + static_cast<std::ptrdiff_t>(end), ','));
       if (fields != columns_.size()) {
-        throw std::invalid_argument("sphmix: CsvWriter '" + path_.string() + "': restored row " + std::to_string(rows + 1) +
-                                    " has " + std::to_string(fields) + " values for " +
+        throw std::invalid_argument("sphmix: CsvWriter '" + path_.string() + "': restored row " +
+                                    std::to_string(rows + 1) + " has " + std::to_string(fields) + " values for " +
                                     std::to_string(columns_.size()) + " columns");
       }
       ++rows;

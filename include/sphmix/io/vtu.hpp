@@ -209,9 +209,8 @@ void write_vtu_to(Sink& sink, const Set& set, const PointScalars& extra) {
   sink.write("\">\n");
 
   sink.write("      <PointData>\n");
-  set.for_each_field([&](auto tag, const auto& column) {
-    write_data_array(sink, "        ", decltype(tag)::label, column, n);
-  });
+  set.for_each_field(
+      [&](auto tag, const auto& column) { write_data_array(sink, "        ", decltype(tag)::label, column, n); });
   for (const auto& [name, values] : extra) write_data_array(sink, "        ", name, values, n);
   sink.write("      </PointData>\n");
 
@@ -249,11 +248,14 @@ void write_vtu_to(Sink& sink, const Set& set, const PointScalars& extra) {
 /// fixed-size Eigen vectors) and for_each_field(f) calling f(tag, column) for every field.
 /// owned_size() is used when present.
 template <class Set>
-concept VtuWritable = requires(const Set& set) {
-  { set.size() } -> std::convertible_to<std::size_t>;
-  { set.template get<field::Position>() };
-  set.for_each_field(detail::FieldVisitorProbe{});
-} && detail::FixedEigen<typename std::remove_cvref_t<decltype(std::declval<const Set&>().template get<field::Position>())>::value_type>;
+concept VtuWritable =
+    requires(const Set& set) {
+      { set.size() } -> std::convertible_to<std::size_t>;
+      { set.template get<field::Position>() };
+      set.for_each_field(detail::FieldVisitorProbe{});
+    } &&
+    detail::FixedEigen<
+        typename std::remove_cvref_t<decltype(std::declval<const Set&>().template get<field::Position>())>::value_type>;
 
 /// The .vtu document for the owned particles of `set` plus the `extra` arrays.
 /// Throws std::invalid_argument for an extra array of the wrong length or a repeated name.

@@ -33,28 +33,37 @@ concept SmoothingKernel =
 /// `static_assert(check_smoothing_kernel<K>())` or let a constrained API call it.
 template <class K>
 consteval bool check_smoothing_kernel() {
-  static_assert(requires { typename K::scalar_type; },
-                "SmoothingKernel: the type must define 'scalar_type' (float or double)");
-  static_assert(requires { K::dim; }, "SmoothingKernel: the type must define 'static constexpr int dim'");
-  if constexpr (requires { typename K::scalar_type; K::dim; }) {
+  static_assert(
+      requires { typename K::scalar_type; }, "SmoothingKernel: the type must define 'scalar_type' (float or double)");
+  static_assert(
+      requires { K::dim; }, "SmoothingKernel: the type must define 'static constexpr int dim'");
+  if constexpr (requires {
+                  typename K::scalar_type;
+                  K::dim;
+                }) {
     using T = typename K::scalar_type;
     static_assert(SupportedDimension<K::dim>, "SmoothingKernel: 'dim' must be 2 or 3");
-    static_assert(requires(const K& k) {
-      { k.h() } -> std::convertible_to<T>;
-    }, "SmoothingKernel: the type must define 'h()' returning the smoothing length");
-    static_assert(requires(const K& k) {
-      { k.support_radius() } -> std::convertible_to<T>;
-    }, "SmoothingKernel: the type must define 'support_radius()' returning the radius beyond which W = 0");
-    static_assert(requires(const K& k, T r) {
-      { k.value(r) } -> std::convertible_to<T>;
-    }, "SmoothingKernel: the type must define 'value(r)' returning W at distance r");
-    static_assert(requires(const K& k, T r) {
-      { k.dW_dr(r) } -> std::convertible_to<T>;
-    }, "SmoothingKernel: the type must define 'dW_dr(r)' returning the radial derivative of W");
+    static_assert(
+        requires(const K& k) {
+          { k.h() } -> std::convertible_to<T>;
+        }, "SmoothingKernel: the type must define 'h()' returning the smoothing length");
+    static_assert(
+        requires(const K& k) {
+          { k.support_radius() } -> std::convertible_to<T>;
+        }, "SmoothingKernel: the type must define 'support_radius()' returning the radius beyond which W = 0");
+    static_assert(
+        requires(const K& k, T r) {
+          { k.value(r) } -> std::convertible_to<T>;
+        }, "SmoothingKernel: the type must define 'value(r)' returning W at distance r");
+    static_assert(
+        requires(const K& k, T r) {
+          { k.dW_dr(r) } -> std::convertible_to<T>;
+        }, "SmoothingKernel: the type must define 'dW_dr(r)' returning the radial derivative of W");
     if constexpr (SupportedDimension<K::dim>) {
-      static_assert(requires(const K& k, T r, const Vec<K::dim, T>& x) {
-        { k.gradient(x, r) } -> std::convertible_to<Vec<K::dim, T>>;
-      }, "SmoothingKernel: the type must define 'gradient(x_ij, r)' returning the kernel gradient vector");
+      static_assert(
+          requires(const K& k, T r, const Vec<K::dim, T>& x) {
+            { k.gradient(x, r) } -> std::convertible_to<Vec<K::dim, T>>;
+          }, "SmoothingKernel: the type must define 'gradient(x_ij, r)' returning the kernel gradient vector");
     }
   }
   return true;

@@ -88,22 +88,23 @@ struct ConsolidationScenario {
     bool operator==(const Walls&) const = default;
   };
   struct Numerics {
-    double cfl = 0.25;                                ///< numerics.cfl: Courant number C ∈ (0, 0.5]
-    double end_time = 10.0;                           ///< numerics.end_time [s]
-    terms::DragIntegration drag = terms::DragIntegration::implicit; ///< numerics.drag: "implicit" | "explicit"
-    double density_diffusion = 0.1;                   ///< numerics.density_diffusion: δ [-]
-    terms::DiffusionForm diffusion_form = terms::DiffusionForm::antuono;  ///< numerics.diffusion_form: "antuono" | "paper"
-    double gravity = 0.0;    ///< numerics.gravity: downward magnitude g [m/s²]
-    double time_step = 0.0;  ///< numerics.time_step: fixed requested Δt [s]; 0 = adaptive
-    int threads = 0;         ///< numerics.threads: 0 = all available
+    double cfl = 0.25;                                               ///< numerics.cfl: Courant number C ∈ (0, 0.5]
+    double end_time = 10.0;                                          ///< numerics.end_time [s]
+    terms::DragIntegration drag = terms::DragIntegration::implicit;  ///< numerics.drag: "implicit" | "explicit"
+    double density_diffusion = 0.1;                                  ///< numerics.density_diffusion: δ [-]
+    terms::DiffusionForm diffusion_form =
+        terms::DiffusionForm::antuono;  ///< numerics.diffusion_form: "antuono" | "paper"
+    double gravity = 0.0;               ///< numerics.gravity: downward magnitude g [m/s²]
+    double time_step = 0.0;             ///< numerics.time_step: fixed requested Δt [s]; 0 = adaptive
+    int threads = 0;                    ///< numerics.threads: 0 = all available
     bool operator==(const Numerics&) const = default;
   };
   struct Output {
-    std::string directory = "consolidation-output";                      ///< output.directory
+    std::string directory = "consolidation-output";                             ///< output.directory
     std::vector<double> profile_times = {0.01, 0.1, 0.5, 1.0, 2.0, 5.0, 10.0};  ///< output.profile_times [s]
-    double profile_spacing = 0.5;   ///< output.profile_spacing: sampling interval along depth [m]
-    double vtu_interval = 0.5;      ///< output.vtu_interval: time between VTU snapshots [s]
-    double history_interval = 0.01; ///< output.history_interval: time between history rows [s]
+    double profile_spacing = 0.5;      ///< output.profile_spacing: sampling interval along depth [m]
+    double vtu_interval = 0.5;         ///< output.vtu_interval: time between VTU snapshots [s]
+    double history_interval = 0.01;    ///< output.history_interval: time between history rows [s]
     double checkpoint_interval = 0.0;  ///< output.checkpoint_interval: simulated time between checkpoints [s]; 0 = none
     bool operator==(const Output&) const = default;
   };
@@ -122,15 +123,11 @@ struct ConsolidationScenario {
   static constexpr double near_incompressible_stiffness_ratio = 20.0;
 
   /// Poisson's ratio ν = λ / (2(λ + G)).
-  [[nodiscard]] double poisson_ratio() const {
-    return soil.lambda / (2.0 * (soil.lambda + soil.shear_modulus));
-  }
+  [[nodiscard]] double poisson_ratio() const { return soil.lambda / (2.0 * (soil.lambda + soil.shear_modulus)); }
   /// Constrained (oedometric, P-wave) modulus M = λ + 2G [Pa].
   [[nodiscard]] double constrained_modulus() const { return soil.lambda + 2.0 * soil.shear_modulus; }
   /// Water bulk modulus K_f = ρ̃_f0 c_f² [Pa].
-  [[nodiscard]] double water_bulk_modulus() const {
-    return water.density * water.sound_speed * water.sound_speed;
-  }
+  [[nodiscard]] double water_bulk_modulus() const { return water.density * water.sound_speed * water.sound_speed; }
   /// K_f / (n M): how close the mixture is to incompressible constituents (Terzaghi).
   [[nodiscard]] double stiffness_ratio() const {
     return water_bulk_modulus() / (soil.porosity * constrained_modulus());
@@ -240,7 +237,8 @@ void for_each_field(S& s, F&& f) {
   f("output", "profile_spacing", s.output.profile_spacing, "sampling interval of the profiles along depth [m], > 0");
   f("output", "vtu_interval", s.output.vtu_interval, "time between VTU snapshots [s], > 0");
   f("output", "history_interval", s.output.history_interval, "time between history rows [s], > 0");
-  f("output", "checkpoint_interval", s.output.checkpoint_interval, "simulated time between checkpoints [s], >= 0; 0 = none");
+  f("output", "checkpoint_interval", s.output.checkpoint_interval,
+    "simulated time between checkpoints [s], >= 0; 0 = none");
 }
 
 /// Shortest decimal text that reads back to the same double.
@@ -267,13 +265,27 @@ inline std::string toml_string(std::string_view s) {
   for (const char ch : s) {
     const auto u = static_cast<unsigned char>(ch);
     switch (ch) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\b': out += "\\b"; break;
-      case '\t': out += "\\t"; break;
-      case '\n': out += "\\n"; break;
-      case '\f': out += "\\f"; break;
-      case '\r': out += "\\r"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\b':
+        out += "\\b";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\f':
+        out += "\\f";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
       default:
         if (u < 0x20 || u == 0x7f) {
           static constexpr char hex[] = "0123456789ABCDEF";
@@ -320,16 +332,26 @@ std::string nearest(std::string_view word, const Range& candidates) {
 
 inline std::string type_name(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a float";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    default: return "nothing";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a float";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    default:
+      return "nothing";
   }
 }
 
@@ -361,9 +383,9 @@ inline void check_range(const std::string& key, double v, bool lo_open, double l
   const bool lo_ok = lo_open ? v > lo : v >= lo;
   const bool hi_ok = hi_open ? v < hi : v <= hi;
   if (!(lo_ok && hi_ok) || std::isnan(v)) {
-    throw ScenarioError(key + " = " + format_number(v) + " is outside the allowed range " +
-                            describe_range(lo_open, lo, hi, hi_open),
-                        key);
+    throw ScenarioError(
+        key + " = " + format_number(v) + " is outside the allowed range " + describe_range(lo_open, lo, hi, hi_open),
+        key);
   }
 }
 
@@ -403,11 +425,11 @@ inline void validate(const ConsolidationScenario& s) {
     const double nu = s.poisson_ratio();
     // ν ∈ (−1, 0.5) ⇔ λ > −2G/3 (bulk modulus K > 0) for G > 0.
     if (!std::isfinite(s.soil.lambda) || !(nu > -1.0 && nu < 0.5)) {
-      throw ScenarioError("soil.lambda = " + format_number(s.soil.lambda) + " with soil.shear_modulus = " +
-                              format_number(g) + " gives Poisson's ratio lambda/(2(lambda + G)) = " +
-                              format_number(nu) + ", outside the allowed range (-1, 0.5) (needs lambda > -2G/3 = " +
-                              format_number(-2.0 * g / 3.0) + ")",
-                          "soil.lambda");
+      throw ScenarioError(
+          "soil.lambda = " + format_number(s.soil.lambda) + " with soil.shear_modulus = " + format_number(g) +
+              " gives Poisson's ratio lambda/(2(lambda + G)) = " + format_number(nu) +
+              ", outside the allowed range (-1, 0.5) (needs lambda > -2G/3 = " + format_number(-2.0 * g / 3.0) + ")",
+          "soil.lambda");
     }
   }
   check_positive("soil.grain_density", s.soil.grain_density);
@@ -430,10 +452,11 @@ inline void validate(const ConsolidationScenario& s) {
     const double g = s.load.plate_gap;
     const double reach = 0.5 * s.geometry.spacing;
     if (!(g >= 0.0 && g < reach)) {
-      throw ScenarioError("load.plate_gap = " + format_number(g) + " puts the plate at y = " +
-                              format_number(s.geometry.height + g) + ", outside the allowed range " +
-                              describe_range(false, 0.0, reach, true) + " (the plate must start at the layer's top y = " +
-                              format_number(s.geometry.height) + " or less than half a spacing above it; " +
+      throw ScenarioError("load.plate_gap = " + format_number(g) +
+                              " puts the plate at y = " + format_number(s.geometry.height + g) +
+                              ", outside the allowed range " + describe_range(false, 0.0, reach, true) +
+                              " (the plate must start at the layer's top y = " + format_number(s.geometry.height) +
+                              " or less than half a spacing above it; " +
                               "geometry.spacing = " + format_number(s.geometry.spacing) + ")",
                           "load.plate_gap");
     }
@@ -509,8 +532,7 @@ inline void read_into(std::string_view source, const toml::node& n, const std::s
   out = s->get();
 }
 
-inline void read_into(std::string_view source, const toml::node& n, const std::string& key,
-                      std::vector<double>& out) {
+inline void read_into(std::string_view source, const toml::node& n, const std::string& key, std::vector<double>& out) {
   const auto* a = n.as_array();
   if (!a) throw node_error(source, n, key, "= " + node_text(n) + ": expected an array of numbers, got " + type_name(n));
   out.clear();
@@ -594,7 +616,8 @@ inline std::string ascii_toml(std::string_view text, std::string_view source) {
     if (decode(i, cp) > 0) {
       std::snprintf(what.data(), what.size(), "character U+%04X", static_cast<unsigned>(cp));
     } else {
-      std::snprintf(what.data(), what.size(), "byte 0x%02X", static_cast<unsigned>(static_cast<unsigned char>(text[i])));
+      std::snprintf(what.data(), what.size(), "byte 0x%02X",
+                    static_cast<unsigned>(static_cast<unsigned char>(text[i])));
     }
     throw ScenarioError(std::string(source) + ":" + std::to_string(line) + ":" + std::to_string(column) +
                         ": TOML syntax error: non-ASCII " + what.data() + " " + where);
@@ -792,9 +815,8 @@ inline ConsolidationScenario parse_consolidation_scenario(std::string_view text,
     }
     const auto* tbl = tnode.as_table();
     if (!tbl) {
-      throw ScenarioError(location(source_name, tnode.source()) + ": '" + tname + "' must be a table, got " +
-                              type_name(tnode),
-                          tname);
+      throw ScenarioError(
+          location(source_name, tnode.source()) + ": '" + tname + "' must be a table, got " + type_name(tnode), tname);
     }
     std::vector<std::string> keys;
     for (const auto& q : qualified) {
@@ -863,7 +885,8 @@ inline std::string scenario_key_location(const std::filesystem::path& file, std:
 #if TOML_EXCEPTIONS
   try {
     const toml::table root = toml::parse(ascii, file.string());
-    if (const toml::node* n = toml::at_path(root, key).node()) return detail::scenario::location(file.string(), n->source());
+    if (const toml::node* n = toml::at_path(root, key).node())
+      return detail::scenario::location(file.string(), n->source());
   } catch (const toml::parse_error&) {
   }
 #else

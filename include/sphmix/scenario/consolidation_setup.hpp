@@ -28,7 +28,8 @@ inline ConsolidationMixture make_consolidation_mixture(const ConsolidationScenar
   p.water_viscosity = s.water.viscosity;
   p.gravity = Vec<2, double>(0.0, -s.numerics.gravity);
   p.spacing = s.geometry.spacing;
-  ConsolidationMixture m(WendlandC2<2>(s.smoothing_length()), LinearElastic<>::from_lame(s.soil.lambda, s.soil.shear_modulus),
+  ConsolidationMixture m(WendlandC2<2>(s.smoothing_length()),
+                         LinearElastic<>::from_lame(s.soil.lambda, s.soil.shear_modulus),
                          TaitWater<>(s.water.density, s.water.sound_speed), p);
   SaturatedBox<2> box;
   box.hi = Vec<2, double>(s.geometry.width, s.geometry.height);
@@ -86,12 +87,11 @@ inline ConsolidationStep make_consolidation_step(const ConsolidationScenario& s,
   terms::DensityDiffusion diffusion;
   diffusion.delta = s.numerics.density_diffusion;
   diffusion.form = s.numerics.diffusion_form;
-  ConsolidationStep step(std::move(b), terms::MassAndPorosity{}, diffusion, terms::EffectiveStressRate{},
-                         terms::EffectiveStressDivergence{}, terms::SoilArtificialViscosity{},
-                         terms::SoilArtificialStress{}, terms::WaterPressureGradient{},
-                         terms::WaterArtificialViscosity{}, terms::WaterArtificialPressure{},
-                         terms::WaterViscousStress{}, terms::PorePressureCoupling{},
-                         terms::DarcyDrag(s.numerics.drag), terms::Gravity{});
+  ConsolidationStep step(
+      std::move(b), terms::MassAndPorosity{}, diffusion, terms::EffectiveStressRate{},
+      terms::EffectiveStressDivergence{}, terms::SoilArtificialViscosity{}, terms::SoilArtificialStress{},
+      terms::WaterPressureGradient{}, terms::WaterArtificialViscosity{}, terms::WaterArtificialPressure{},
+      terms::WaterViscousStress{}, terms::PorePressureCoupling{}, terms::DarcyDrag(s.numerics.drag), terms::Gravity{});
   step.cfl = s.numerics.cfl;
   return step;
 }
@@ -119,6 +119,8 @@ inline TimeStepChoice consolidation_time_step(const ConsolidationScenario& s, co
 }
 
 /// The top plate of a consolidation step.
-inline Plate<2>& consolidation_plate(ConsolidationStep& step) { return std::get<0>(step.boundaries().handlers).plates()[0]; }
+inline Plate<2>& consolidation_plate(ConsolidationStep& step) {
+  return std::get<0>(step.boundaries().handlers).plates()[0];
+}
 
 }  // namespace sphmix

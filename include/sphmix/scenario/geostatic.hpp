@@ -37,20 +37,20 @@ struct GeostaticCase {
     s.numerics.gravity = 9.81;
     return s;
   }();
-  double geostatic_time = 0.5;      ///< length of stage 1 [s]
-  double consolidation_time = 2.0;  ///< length of stage 2 [s]
+  double geostatic_time = 0.5;                          ///< length of stage 1 [s]
+  double consolidation_time = 2.0;                      ///< length of stage 2 [s]
   std::vector<double> profile_times = {0.5, 1.0, 2.0};  ///< stage-2 times of the comparisons [s]
 };
 
 struct GeostaticResult {
   MixtureConstants constants{};
   // Stage 1, at its end: errors as fractions of the largest value of each field.
-  double p_error = 0;      ///< max |p − p_hydrostatic| / p_max over the water particles
-  double sv_error = 0;     ///< max |σ′_v + σ′_v,ref| / |σ′_v|_max over the soil particles
-  double k0_error = 0;     ///< max |σ′_h/σ′_v − K₀|/K₀, deeper than one support radius
-  double p_drift = 0;      ///< max |p(end) − p(mid-stage)| / p_max
-  double displacement = 0; ///< max particle displacement over stage 1 [m]
-  double settle_scale = 0; ///< γ′H²/(2M): the self-weight settlement, the scale of a displacement that matters
+  double p_error = 0;       ///< max |p − p_hydrostatic| / p_max over the water particles
+  double sv_error = 0;      ///< max |σ′_v + σ′_v,ref| / |σ′_v|_max over the soil particles
+  double k0_error = 0;      ///< max |σ′_h/σ′_v − K₀|/K₀, deeper than one support radius
+  double p_drift = 0;       ///< max |p(end) − p(mid-stage)| / p_max
+  double displacement = 0;  ///< max particle displacement over stage 1 [m]
+  double settle_scale = 0;  ///< γ′H²/(2M): the self-weight settlement, the scale of a displacement that matters
   // Stage 2.
   struct Profile {
     double time;  ///< from the stage start [s]
@@ -58,7 +58,7 @@ struct GeostaticResult {
     double worst = 0;  ///< max |p_excess − p_ref| / σ
   };
   std::vector<Profile> profiles;
-  double worst_late = 0;  ///< max over the profiles with t ≥ 0.5 s
+  double worst_late = 0;                             ///< max over the profiles with t ≥ 0.5 s
   std::vector<std::array<double, 2>> plate_history;  ///< (t from the stage start, measured stress)
   double wall_seconds = 0;
   long steps = 0;

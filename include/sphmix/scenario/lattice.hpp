@@ -16,14 +16,14 @@ namespace sphmix {
 /// Initial state of one saturated box.
 template <int Dim, Scalar T = double>
 struct SaturatedBox {
-  Vec<Dim, T> lo = Vec<Dim, T>::Zero();       ///< lower corner [m]
-  Vec<Dim, T> hi = Vec<Dim, T>::Ones();       ///< upper corner [m]
-  T spacing = T(0.5);                         ///< Δd [m]
-  T porosity = T(0.33);                       ///< n₀ ∈ (0, 1)
-  T grain_density = T(2000);                  ///< ρ̃_s [kg/m³]
-  T water_density = T(1000);                  ///< ρ̃_f0 [kg/m³]
-  bool soil = true;                           ///< make soil particles
-  bool water = true;                          ///< make water particles
+  Vec<Dim, T> lo = Vec<Dim, T>::Zero();  ///< lower corner [m]
+  Vec<Dim, T> hi = Vec<Dim, T>::Ones();  ///< upper corner [m]
+  T spacing = T(0.5);                    ///< Δd [m]
+  T porosity = T(0.33);                  ///< n₀ ∈ (0, 1)
+  T grain_density = T(2000);             ///< ρ̃_s [kg/m³]
+  T water_density = T(1000);             ///< ρ̃_f0 [kg/m³]
+  bool soil = true;                      ///< make soil particles
+  bool water = true;                     ///< make water particles
 };
 
 /// Number of lattice cells along each axis; throws if the box is not a whole number of

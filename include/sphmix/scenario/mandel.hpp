@@ -54,9 +54,9 @@ struct MandelCase {
     s.load.ramp_time = 0.3;
     return s;
   }();
-  double end_time = 6.0;         ///< simulated time [s]
-  double sample_interval = 0.01; ///< time between samples of the probes [s]
-  double compare_from = 0.3;     ///< the error is taken over t ≥ this [s] (default: the end of the ramp)
+  double end_time = 6.0;          ///< simulated time [s]
+  double sample_interval = 0.01;  ///< time between samples of the probes [s]
+  double compare_from = 0.3;      ///< the error is taken over t ≥ this [s] (default: the end of the ramp)
   /// The ramp of load.ramp_time is σ(1 − cos(πt/T))/2 (no kink at either end, so it excites
   /// the lateral ringing far less than a linear ramp); false: linear.
   bool smooth_ramp = true;
@@ -99,12 +99,12 @@ struct MandelSample {
 
 struct MandelResult {
   double nu = 0, nu_u = 0, skempton = 0, consolidation = 0;  ///< of the reference
-  double p0 = 0;                 ///< B(1 + ν_u)σ/3 [Pa]
+  double p0 = 0;                                             ///< B(1 + ν_u)σ/3 [Pa]
   std::vector<MandelSample> samples;
   double error_centre = 0, error_half = 0;  ///< max |p − p_ref|/p₀ for t ≥ compare_from
   double error_centre_time = 0, error_half_time = 0;
-  double peak_sph = 0, peak_sph_time = 0;  ///< max of the SPH centre pressure / p₀, and when
-  double peak_ref = 0, peak_ref_time = 0;  ///< the same of the reference (measured load)
+  double peak_sph = 0, peak_sph_time = 0;    ///< max of the SPH centre pressure / p₀, and when
+  double peak_ref = 0, peak_ref_time = 0;    ///< the same of the reference (measured load)
   double peak_step = 0, peak_step_time = 0;  ///< the step-load series' peak / p₀ and time
   double removed_water = 0;                  ///< drained through the side and removed [kg/m]
   std::size_t particles = 0;
@@ -130,8 +130,8 @@ inline MandelBoundaries make_mandel_boundaries(const ConsolidationScenario& s, d
   using V = Vec<2, double>;
   const double a = s.geometry.width, b = s.geometry.height;
   std::vector<PhasePlane<2>> walls(3);
-  walls[0].plane = {V(0, 0), V(1, 0)};  // x = 0, symmetry
-  walls[1].plane = {V(0, 0), V(0, 1)};  // y = 0, symmetry
+  walls[0].plane = {V(0, 0), V(1, 0)};   // x = 0, symmetry
+  walls[1].plane = {V(0, 0), V(0, 1)};   // y = 0, symmetry
   walls[2].plane = {V(a, 0), V(-1, 0)};  // x = a: drained, water only
   walls[2].plane.permeable = true;
   walls[2].soil = false;
@@ -164,8 +164,8 @@ inline MandelResult run_mandel(const MandelCase& c, const std::function<void(dou
   MandelResult r;
   r.particles = m.soil.owned_size() + m.water.owned_size();
   const MixtureConstants k = mixture_constants(s);
-  const verification::Mandel ref = verification::Mandel::from_materials(
-      a, s.soil.lambda, s.soil.shear_modulus, k.K_f, k.n, s.soil.conductivity, k.gamma_w);
+  const verification::Mandel ref = verification::Mandel::from_materials(a, s.soil.lambda, s.soil.shear_modulus, k.K_f,
+                                                                        k.n, s.soil.conductivity, k.gamma_w);
   r.nu = ref.drained_poisson();
   r.nu_u = ref.undrained_poisson();
   r.skempton = ref.skempton();

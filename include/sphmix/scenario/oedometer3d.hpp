@@ -48,11 +48,12 @@ struct Oedometer3DResult {
     double worst = 0;  ///< max |p − p_ref| / σ over the centreline
   };
   std::vector<Profile> profiles;
-  double worst_late = 0;       ///< max over the profiles with t ≥ 0.5 s
-  double worst_late_time = 0;  ///< when
+  double worst_late = 0;                       ///< max over the profiles with t ≥ 0.5 s
+  double worst_late_time = 0;                  ///< when
   std::vector<std::array<double, 3>> history;  ///< (t, measured plate stress, plate displacement)
   double settlement = 0, settlement_ref = 0;   ///< at the end: plate displacement and Biot's [m]
-  double outflow = 0;  ///< water volume that left through the plate by the end, at ρ̃₀ [m³] (see Plate::water_mass_inside)
+  double outflow =
+      0;  ///< water volume that left through the plate by the end, at ρ̃₀ [m³] (see Plate::water_mass_inside)
   std::size_t soil_particles = 0, water_particles = 0;
   long steps = 0;
   double dt = 0;
@@ -66,8 +67,11 @@ using Oedometer3DBoundaries = WallsAndPlates<3>;
 inline Oedometer3DBoundaries make_oedometer3d_boundaries(const ConsolidationScenario& s, double dt) {
   using V = Vec<3, double>;
   const double w = s.geometry.width, h = s.geometry.height;
-  std::vector<WallPlane<3>> walls{{V(0, 0, 0), V(1, 0, 0)}, {V(w, 0, 0), V(-1, 0, 0)}, {V(0, 0, 0), V(0, 1, 0)},
-                                  {V(0, w, 0), V(0, -1, 0)}, {V(0, 0, 0), V(0, 0, 1)}};
+  std::vector<WallPlane<3>> walls{{V(0, 0, 0), V(1, 0, 0)},
+                                  {V(w, 0, 0), V(-1, 0, 0)},
+                                  {V(0, 0, 0), V(0, 1, 0)},
+                                  {V(0, w, 0), V(0, -1, 0)},
+                                  {V(0, 0, 0), V(0, 0, 1)}};
   Plate<3>::Options top;
   top.point = V(0, 0, h + s.load.plate_gap);
   top.normal = V(0, 0, -1);
@@ -143,7 +147,8 @@ inline Oedometer3DResult run_oedometer3d(const Oedometer3DCase& c, const std::fu
       pr.depth = depth;
       pr.p = probe_water_pressure(m, probes);
       pr.p_ref = biot.p_profile(load, depth, pr.time);
-      for (std::size_t j = 0; j < depth.size(); ++j) pr.worst = std::max(pr.worst, std::abs(pr.p[j] - pr.p_ref[j]) / sigma);
+      for (std::size_t j = 0; j < depth.size(); ++j)
+        pr.worst = std::max(pr.worst, std::abs(pr.p[j] - pr.p_ref[j]) / sigma);
       if (pr.time >= 0.5 - 1e-9 && pr.worst > r.worst_late) {
         r.worst_late = pr.worst;
         r.worst_late_time = pr.time;

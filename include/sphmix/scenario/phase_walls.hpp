@@ -51,7 +51,8 @@ class PhaseWalls {
       : planes_(planes), soil_(select(planes, true), slip), water_(select(planes, false), slip) {
     for (std::size_t k = 0; k < planes_.size(); ++k) {
       const auto& p = planes_[k];
-      if (!p.soil && !p.water) throw std::invalid_argument("PhaseWalls: plane " + std::to_string(k) + " mirrors no phase");
+      if (!p.soil && !p.water)
+        throw std::invalid_argument("PhaseWalls: plane " + std::to_string(k) + " mirrors no phase");
       check_pressure(k, p.pressure);
       if (p.plane.permeable) permeable_ |= 1u << k;
     }
@@ -138,7 +139,8 @@ class PhaseGhostBox {
     if (!(removal_distance > T(0))) throw std::invalid_argument("PhaseGhostBox: the removal distance must be positive");
     for (std::size_t k = 0; k < walls_.size(); ++k) {
       const auto& p = walls_[k];
-      if (!p.soil && !p.water) throw std::invalid_argument("PhaseGhostBox: wall " + std::to_string(k) + " mirrors no phase");
+      if (!p.soil && !p.water)
+        throw std::invalid_argument("PhaseGhostBox: wall " + std::to_string(k) + " mirrors no phase");
       if (p.pressure != T(0)) {
         throw std::invalid_argument("PhaseGhostBox: wall " + std::to_string(k) +
                                     " has a prescribed water pressure; only drained (p = 0) walls are supported here");

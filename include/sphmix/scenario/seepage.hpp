@@ -69,12 +69,12 @@ struct SeepageCase {
     s.numerics.gravity = 9.81;
     return s;
   }();
-  double gradient = 0.5;   ///< target hydraulic gradient i [-]; as a fraction of i_c if `relative`
-  bool relative = false;   ///< `gradient` is a multiple of i_c
-  double ramp_time = 0.1;  ///< [s]
-  double end_time = 0.4;   ///< [s]
-  double average_over = 0.1;  ///< the steady measurements average the last this many seconds [s]
-  int samples = 200;       ///< history rows over the run
+  double gradient = 0.5;       ///< target hydraulic gradient i [-]; as a fraction of i_c if `relative`
+  bool relative = false;       ///< `gradient` is a multiple of i_c
+  double ramp_time = 0.1;      ///< [s]
+  double end_time = 0.4;       ///< [s]
+  double average_over = 0.1;   ///< the steady measurements average the last this many seconds [s]
+  int samples = 200;           ///< history rows over the run
   bool hold_skeleton = false;  ///< a kinematically fixed skeleton (Darcy flow through it only)
 };
 
@@ -84,11 +84,11 @@ struct SeepageSample {
 
 struct SeepageResult {
   MixtureConstants constants{};
-  double gradient = 0;     ///< target i
-  double i_c = 0;          ///< critical gradient
-  double flux = 0;         ///< mean q = n(v̄_f − v̄_s) over the middle half, last average_over [m/s]
-  double flux_ref = 0;     ///< k i
-  double base_stress = 0;  ///< mean measured base effective stress, last average_over [Pa]
+  double gradient = 0;         ///< target i
+  double i_c = 0;              ///< critical gradient
+  double flux = 0;             ///< mean q = n(v̄_f − v̄_s) over the middle half, last average_over [m/s]
+  double flux_ref = 0;         ///< k i
+  double base_stress = 0;      ///< mean measured base effective stress, last average_over [Pa]
   double base_stress_ref = 0;  ///< (γ′ − γ_w i) H, or 0 past i_c
   double profile_error = 0;    ///< max |p − p_ref| over the water rows / (γ_w i H), at the end
   double linearity_error = 0;  ///< max deviation of p_excess from its own least-squares line / (γ_w i H)
@@ -146,7 +146,8 @@ SeepageResult run_seepage(const SeepageCase& c, const std::function<void(double)
   base.porous = true;  // a screen: it holds the skeleton, the water is the reservoir's
   base.servo = false;
   using B = Boundaries<PhaseWalls<2>, GhostPlate<2>>;
-  auto step = make_paper_step<Integrator>(B(PhaseWalls<2>(planes, Slip::free), GhostPlate<2>{Plate<2>(base), 1u << 4}), s);
+  auto step =
+      make_paper_step<Integrator>(B(PhaseWalls<2>(planes, Slip::free), GhostPlate<2>{Plate<2>(base), 1u << 4}), s);
   PhaseWalls<2>& walls = std::get<0>(step.boundaries().handlers);
   const Plate<2>& plate = std::get<1>(step.boundaries().handlers).plate;
 
@@ -191,8 +192,8 @@ SeepageResult run_seepage(const SeepageCase& c, const std::function<void(double)
       count += 1;
     }
     if (m.time >= next_sample - eps) {
-      r.history.push_back({m.time, i_now, flux(), plate.measured_stress(), lift,
-                           mean_coordinate(m.soil, top, 1) - y_top0});
+      r.history.push_back(
+          {m.time, i_now, flux(), plate.measured_stress(), lift, mean_coordinate(m.soil, top, 1) - y_top0});
       next_sample += sample_dt;
       if (progress) progress(m.time / c.end_time);
     }

@@ -25,8 +25,8 @@
 #include <chrono>
 #include <cmath>
 #include <complex>
-#include <numbers>
 #include <functional>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -83,8 +83,8 @@ struct StepLoadResult {
   std::string binding;
   std::vector<StepLoadSample> samples;
   verification::OscillationFit base_pressure, settlement;  ///< fits of the excess over Biot
-  double p_base_max = 0;  ///< largest base pressure [Pa]
-  BiotWave bulk;          ///< Biot's fast wave at 2π f_ref: speed and bulk (drag) decrement
+  double p_base_max = 0;                                   ///< largest base pressure [Pa]
+  BiotWave bulk;  ///< Biot's fast wave at 2π f_ref: speed and bulk (drag) decrement
   double wall_seconds = 0;
   long steps = 0;
   index_t particles = 0;

@@ -83,7 +83,7 @@ class Mandel {
     const double inv_mb = porosity / fluid_bulk_modulus;
     const double nu = (3 * k - 2 * g) / (2 * (3 * k + g));
     const double skempton = 1 / (1 + k * inv_mb);  // M_b/(K + M_b)
-    const double ku_mb = 1 + k * inv_mb;  // K_u/M_b, K_u = K + M_b
+    const double ku_mb = 1 + k * inv_mb;           // K_u/M_b, K_u = K + M_b
     const double nu_u = (3 * ku_mb - 2 * g * inv_mb) / (2 * (3 * ku_mb + g * inv_mb));
     const double md = k + 4 * g / 3;
     const double kappa = conductivity / unit_weight_water;

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -130,7 +131,20 @@ class ParticleSet {
     if (halo_size() != 0) {
       throw std::logic_error("ParticleSet::permute: clear the halo before reordering");
     }
-    for_each_column([&order](auto& c) {
+    // A selection in increasing order (what remove_if makes, every step that water leaves
+    // through a drained plate) is compacted in place: each slot is written from one at or
+    // after it, and the columns keep their capacity, so the halo added next does not grow
+    // (reallocate and copy) every column again.
+    const bool increasing = std::adjacent_find(order.begin(), order.end(), std::greater_equal<index_t>()) == order.end() &&
+                            (order.empty() || order.back() < size());
+    for_each_column([&order, increasing](auto& c) {
+      if (increasing) {
+        for (index_t k = 0; k < order.size(); ++k) {
+          if (order[k] != k) c[k] = c[order[k]];
+        }
+        c.resize(order.size());
+        return;
+      }
       std::remove_reference_t<decltype(c)> out;
       out.reserve(order.size());
       for (index_t k : order) out.push_back(c[k]);

@@ -11,14 +11,14 @@
 //
 // Full run:  ./bench_core                       (about 3 minutes on 2 cores)
 // CI smoke:  ./bench_core --benchmark_filter='N:1e3/|BM_kernel' --benchmark_min_time=0.01
+#include "bench_main.hpp"
+
 #include <sphmix/kernel/cubic_spline.hpp>
 #include <sphmix/kernel/wendland.hpp>
 #include <sphmix/neighbour/cell_list.hpp>
 #include <sphmix/parallel/for_each.hpp>
 
 #include <nanoflann.hpp>
-
-#include "bench_main.hpp"
 
 #include <benchmark/benchmark.h>
 

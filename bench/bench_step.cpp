@@ -17,9 +17,9 @@
 //   bytes_per_particle  peak resident memory of the set-up and the first steps (VmHWM after
 //                       resetting it, less the resident size before), per particle of both phases
 //   searches, refreshes neighbour searches / list refreshes during the timed steps
-#include <sphmix/scenario/consolidation_setup.hpp>
-
 #include "bench_main.hpp"
+
+#include <sphmix/scenario/consolidation_setup.hpp>
 
 #include <benchmark/benchmark.h>
 
@@ -80,9 +80,7 @@ double estimated_bytes(double particles) {
 // ---- the 2-D case: the consolidation example's assembly on a bigger layer ------------------
 
 // Particles per phase: (2 n) × n lattice sites at the paper's spacing.
-int rows_2d(long nominal) {
-  return static_cast<int>(std::lround(std::sqrt(static_cast<double>(nominal) / 2.0)));
-}
+int rows_2d(long nominal) { return static_cast<int>(std::lround(std::sqrt(static_cast<double>(nominal) / 2.0))); }
 
 sphmix::ConsolidationScenario scenario_2d(long nominal) {
   sphmix::ConsolidationScenario s;  // the paper's materials and numerics
@@ -152,8 +150,10 @@ struct Case3 {
   static Step make_step(long nominal, double dt) {
     const sphmix::ConsolidationScenario s;
     const double w = side(nominal) * s.geometry.spacing;
-    std::vector<sphmix::WallPlane<3>> walls{{V3(0, 0, 0), V3(1, 0, 0)}, {V3(w, 0, 0), V3(-1, 0, 0)},
-                                            {V3(0, 0, 0), V3(0, 1, 0)}, {V3(0, w, 0), V3(0, -1, 0)},
+    std::vector<sphmix::WallPlane<3>> walls{{V3(0, 0, 0), V3(1, 0, 0)},
+                                            {V3(w, 0, 0), V3(-1, 0, 0)},
+                                            {V3(0, 0, 0), V3(0, 1, 0)},
+                                            {V3(0, w, 0), V3(0, -1, 0)},
                                             {V3(0, 0, 0), V3(0, 0, 1)}};
     sphmix::Plate<3>::Options top;
     top.point = V3(0, 0, w + s.load.plate_gap);
@@ -262,10 +262,8 @@ void BM_step(benchmark::State& state, long nominal, int threads) {
   state.counters["updates_per_s"] = benchmark::Counter(updates, benchmark::Counter::kIsRate);
   state.counters["s_per_update"] =
       benchmark::Counter(updates, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["searches"] =
-      static_cast<double>(c.m.soil_search.searches + c.m.water_search.searches - searches);
-  state.counters["refreshes"] =
-      static_cast<double>(c.m.soil_search.refreshes + c.m.water_search.refreshes - refreshes);
+  state.counters["searches"] = static_cast<double>(c.m.soil_search.searches + c.m.water_search.searches - searches);
+  state.counters["refreshes"] = static_cast<double>(c.m.soil_search.refreshes + c.m.water_search.refreshes - refreshes);
 }
 
 // ---- the pieces of one evaluation ------------------------------------------------------------
@@ -306,10 +304,10 @@ double term_pairs(const M& m) {
   if constexpr (std::is_same_v<Term, t::WaterPressureGradient>) return n.ww;
   if constexpr (std::is_same_v<Term, t::WaterArtificialViscosity>) return n.ww;
   if constexpr (std::is_same_v<Term, t::WaterArtificialPressure>) return n.ww;
-  if constexpr (std::is_same_v<Term, t::WaterViscousStress>) return 2 * n.ww;  // velocity gradient, divergence
+  if constexpr (std::is_same_v<Term, t::WaterViscousStress>) return 2 * n.ww;           // velocity gradient, divergence
   if constexpr (std::is_same_v<Term, t::PorePressureCoupling>) return 2 * n.sw + n.ws;  // p̄, soil side, water side
-  if constexpr (std::is_same_v<Term, t::DarcyDrag>) return 2 * n.sw + 2 * n.ws;  // kernel sums, coefficients
-  return 0.0;  // particle loops only
+  if constexpr (std::is_same_v<Term, t::DarcyDrag>) return 2 * n.sw + 2 * n.ws;         // kernel sums, coefficients
+  return 0.0;                                                                           // particle loops only
 }
 
 void set_rate_counters(benchmark::State& state, double particles_per_call, double pairs_per_call) {
@@ -420,8 +418,9 @@ void register_term(int dim, long n, int t) {
 template <class C, class... Terms>
 void register_terms(int dim, long n, int t, sphmix::SteppingPolicyWith<sphmix::Midpoint, Terms...>*) {
   // The first pack element is the boundary type; the rest are the terms.
-  [&]<class B, class... Ts>(std::tuple<B, Ts...>*) { (register_term<C, Ts>(dim, n, t), ...); }(
-      static_cast<std::tuple<Terms...>*>(nullptr));
+  [&]<class B, class... Ts>(std::tuple<B, Ts...>*) {
+    (register_term<C, Ts>(dim, n, t), ...);
+  }(static_cast<std::tuple<Terms...>*>(nullptr));
 }
 
 template <class C>

@@ -111,7 +111,8 @@ void run_suite(int n_side) {
     CellList<D> cells(radius);
     cells.build(x);
     int visits = 0;
-    cells.for_each_neighbour(Vec<D, double>::Constant(-100.0), [&](index_t, const Vec<D, double>&, double) { ++visits; });
+    cells.for_each_neighbour(Vec<D, double>::Constant(-100.0),
+                             [&](index_t, const Vec<D, double>&, double) { ++visits; });
     cells.for_each_neighbour(Vec<D, double>::Constant(1e6), [&](index_t, const Vec<D, double>&, double) { ++visits; });
     CHECK(visits == 0);
   }

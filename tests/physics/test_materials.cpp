@@ -24,8 +24,8 @@ TEST_CASE("elastic rate: oedometric, plane-strain sigma_zz, shear and rotation",
   l(1, 1) = -1e-3;  // vertical compression rate, plane strain
   const Mat3<double> r = law.stress_rate(Mat3<double>::Zero(), l);
   CHECK(r(1, 1) == Approx((lam + 2 * g) * -1e-3));  // constrained modulus M
-  CHECK(r(0, 0) == Approx(lam * -1e-3));             // lateral: K0 = λ/(λ+2G) = ν/(1−ν)
-  CHECK(r(2, 2) == Approx(lam * -1e-3));             // σ_zz tracked in plane strain
+  CHECK(r(0, 0) == Approx(lam * -1e-3));            // lateral: K0 = λ/(λ+2G) = ν/(1−ν)
+  CHECK(r(2, 2) == Approx(lam * -1e-3));            // σ_zz tracked in plane strain
   // Simple shear rate γ̇: τ̇ = G γ̇.
   l.setZero();
   l(0, 1) = 2e-3;

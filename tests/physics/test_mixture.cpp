@@ -167,8 +167,8 @@ TEST_CASE("undrained confined compression gives Biot's split p/sigma = (Kf/n)/(M
 
 namespace {
 struct DarcyResult {
-  double flux;       // measured mean n (v_f − v_s) [m/s]
-  double expected;   // k b / g
+  double flux;      // measured mean n (v_f − v_s) [m/s]
+  double expected;  // k b / g
   double dt_used;
   double dt_explicit_limit;
 };
@@ -181,8 +181,8 @@ DarcyResult darcy(double k, terms::DragIntegration drag, int steps) {
   m.params.gravity = Vec<2, double>(b, 0.0);
   m.soil_held = true;
   using Step = SteppingPolicy<Boundaries<PeriodicBox<2>>, terms::MassAndPorosity, terms::DensityDiffusion,
-                              terms::WaterPressureGradient, terms::WaterArtificialViscosity, terms::PorePressureCoupling,
-                              terms::DarcyDrag, terms::Gravity>;
+                              terms::WaterPressureGradient, terms::WaterArtificialViscosity,
+                              terms::PorePressureCoupling, terms::DarcyDrag, terms::Gravity>;
   Step step(Boundaries<PeriodicBox<2>>(PeriodicBox<2>(Vec<2, double>::Zero(), hi, {true, true})),
             terms::MassAndPorosity{}, terms::DensityDiffusion{}, terms::WaterPressureGradient{},
             terms::WaterArtificialViscosity{}, terms::PorePressureCoupling{}, terms::DarcyDrag{drag}, terms::Gravity{});

@@ -18,9 +18,13 @@
 namespace sphmix {
 
 template <class H, class M>
-concept BoundaryHandler = requires { { H::name } -> std::convertible_to<const char*>; } &&
-                          (requires(H& h, M& m) { h.soil_halo(m); } || requires(H& h, M& m) { h.water_halo(m); } ||
-                           requires(H& h, M& m, typename M::scalar_type dt) { h.constrain(m, dt); } ||
-                           requires(H& h, M& m, typename M::scalar_type dt) { h.after_step(m, dt); });
+concept BoundaryHandler =
+    requires {
+      { H::name } -> std::convertible_to<const char*>;
+    } &&
+    (
+        requires(H& h, M& m) { h.soil_halo(m); } || requires(H& h, M& m) { h.water_halo(m); } ||
+        requires(H& h, M& m, typename M::scalar_type dt) { h.constrain(m, dt); } ||
+        requires(H& h, M& m, typename M::scalar_type dt) { h.after_step(m, dt); });
 
 }  // namespace sphmix

@@ -35,10 +35,10 @@ enum class Slip { free, none };
 
 template <int Dim, Scalar T = double>
 struct WallPlane {
-  Vec<Dim, T> point;                               ///< a point on the wall [m]
-  Vec<Dim, T> normal;                              ///< unit normal pointing into the material
-  Vec<Dim, T> velocity = Vec<Dim, T>::Zero();      ///< wall velocity [m/s]
-  bool permeable = false;                          ///< lets water through (drained)
+  Vec<Dim, T> point;                           ///< a point on the wall [m]
+  Vec<Dim, T> normal;                          ///< unit normal pointing into the material
+  Vec<Dim, T> velocity = Vec<Dim, T>::Zero();  ///< wall velocity [m/s]
+  bool permeable = false;                      ///< lets water through (drained)
 };
 
 template <int Dim, Scalar T = double>
@@ -80,7 +80,8 @@ class MirrorWalls {
     const Vec<Dim, T> g = m.params.gravity;
     mirror(m, m.water, m.water_halo, true,
            [&](auto& set, index_t src, index_t gh, const Mat3<T>&, int sign, const Vec<Dim, T>& dx) {
-             set.template get<field::Pressure>(gh) = T(sign) * (set.template get<field::Pressure>(src) + rho0 * g.dot(dx));
+             set.template get<field::Pressure>(gh) =
+                 T(sign) * (set.template get<field::Pressure>(src) + rho0 * g.dot(dx));
            });
   }
 

@@ -45,8 +45,10 @@ class PeriodicBox {
       for (int d = 0; d < Dim; ++d) {
         options[d] = 0;
         if (!periodic_[d]) continue;
-        if (x[d] - lo_[d] < reach) options[d] = +1;
-        else if (hi_[d] - x[d] < reach) options[d] = -1;
+        if (x[d] - lo_[d] < reach)
+          options[d] = +1;
+        else if (hi_[d] - x[d] < reach)
+          options[d] = -1;
       }
       for (unsigned subset = 1; subset < (1u << Dim); ++subset) {
         bool valid = true;

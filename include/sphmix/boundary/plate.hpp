@@ -49,17 +49,17 @@ class Plate {
   static constexpr const char* name = "contact plate";
 
   struct Options {
-    Vec<Dim, T> point = Vec<Dim, T>::Zero();   ///< a point of the plate plane [m]
-    Vec<Dim, T> normal = Vec<Dim, T>::UnitY(); ///< unit normal pointing into the material
-    T area = T(1);           ///< contact area A [m² in 3-D, m per metre in 2-D]
-    T contact_distance = T(0.25);  ///< d₀ [m], usually Δd/2
-    T penetration_factor = T(0.01);  ///< ς ∈ [0, 1)
-    T friction = T(0);       ///< ξ (Coulomb)
-    bool porous = false;     ///< drained: acts on soil only, water passes and is removed
-    bool servo = false;      ///< servo-controlled along the normal
-    T servo_gain = T(0.01);  ///< α_cs
+    Vec<Dim, T> point = Vec<Dim, T>::Zero();              ///< a point of the plate plane [m]
+    Vec<Dim, T> normal = Vec<Dim, T>::UnitY();            ///< unit normal pointing into the material
+    T area = T(1);                                        ///< contact area A [m² in 3-D, m per metre in 2-D]
+    T contact_distance = T(0.25);                         ///< d₀ [m], usually Δd/2
+    T penetration_factor = T(0.01);                       ///< ς ∈ [0, 1)
+    T friction = T(0);                                    ///< ξ (Coulomb)
+    bool porous = false;                                  ///< drained: acts on soil only, water passes and is removed
+    bool servo = false;                                   ///< servo-controlled along the normal
+    T servo_gain = T(0.01);                               ///< α_cs
     std::function<T(T)> target = [](T) { return T(0); };  ///< σ_g(t) [Pa], compressive positive
-    Vec<Dim, T> velocity = Vec<Dim, T>::Zero();  ///< prescribed velocity when not servo
+    Vec<Dim, T> velocity = Vec<Dim, T>::Zero();           ///< prescribed velocity when not servo
   };
 
   explicit Plate(Options o) : o_(std::move(o)) {
@@ -86,8 +86,8 @@ class Plate {
     std::pair<index_t, index_t> contact_sizes{std::numeric_limits<index_t>::max(), 0};
   };
   [[nodiscard]] State state() const {
-    return {o_.point,     origin_,  reaction_,     velocity_,      ghost_force_,  stress_,
-            removed_mass_, max_pen_, history_,      soil_contact_, water_contact_, contact_sizes_};
+    return {o_.point,      origin_,  reaction_, velocity_,     ghost_force_,   stress_,
+            removed_mass_, max_pen_, history_,  soil_contact_, water_contact_, contact_sizes_};
   }
   void set_state(State st) {
     o_.point = st.point;
@@ -150,7 +150,7 @@ class Plate {
         if ((x[a] - o_.point).dot(o_.normal) >= reach) continue;
         const T pa = p[a] / (rho[a] * rho[a]);
         m.water_water.for_each(a, [&](const auto& pr) {
-        const index_t b = pr.j;
+          const index_t b = pr.j;
           if (!(m.water_halo.planes_of(b, m.water.owned_size()) & bit)) return;
           const vec g = T(0.5) * (m.water_correction[a] + m.water_correction[b]) * pr.grad;
           total -= mass[a] * mass[b] * (pa + p[b] / (rho[b] * rho[b])) * g;
@@ -196,8 +196,8 @@ class Plate {
     velocity_ = vplate;
     reaction_ = -(force + ghost_force_);
     stress_ = (fn_sum + ghost_force_.dot(o_.normal)) / o_.area;
-    history_.push_back({m.time + T(0.5) * dt, stress_, o_.target(m.time + T(0.5) * dt), displacement(),
-                        vplate.dot(o_.normal)});
+    history_.push_back(
+        {m.time + T(0.5) * dt, stress_, o_.target(m.time + T(0.5) * dt), displacement(), vplate.dot(o_.normal)});
   }
 
   /// The contact force of the last step applied to the velocities an integrator predicts

@@ -23,29 +23,39 @@ struct NeighbourVisitorArchetype {
 }  // namespace detail
 
 template <class S>
-concept NeighbourSearch =
-    requires { typename S::scalar_type; } && SupportedDimension<S::dim> &&
-    requires(const S& s, const Vec<S::dim, typename S::scalar_type>& x) {
-      { s.radius() } -> std::convertible_to<typename S::scalar_type>;
-      { s.size() } -> std::convertible_to<index_t>;
-      s.for_each_neighbour(x, detail::NeighbourVisitorArchetype<S::dim, typename S::scalar_type>{});
-    };
+concept NeighbourSearch = requires {
+  typename S::scalar_type;
+} && SupportedDimension<S::dim> && requires(const S& s, const Vec<S::dim, typename S::scalar_type>& x) {
+  { s.radius() } -> std::convertible_to<typename S::scalar_type>;
+  { s.size() } -> std::convertible_to<index_t>;
+  s.for_each_neighbour(x, detail::NeighbourVisitorArchetype<S::dim, typename S::scalar_type>{});
+};
 
 template <class S>
 consteval bool check_neighbour_search() {
-  static_assert(requires { typename S::scalar_type; }, "NeighbourSearch: the type must define 'scalar_type'");
-  static_assert(requires { S::dim; }, "NeighbourSearch: the type must define 'static constexpr int dim'");
-  if constexpr (requires { typename S::scalar_type; S::dim; }) {
+  static_assert(
+      requires { typename S::scalar_type; }, "NeighbourSearch: the type must define 'scalar_type'");
+  static_assert(
+      requires { S::dim; }, "NeighbourSearch: the type must define 'static constexpr int dim'");
+  if constexpr (requires {
+                  typename S::scalar_type;
+                  S::dim;
+                }) {
     using T = typename S::scalar_type;
-    static_assert(requires(const S& s) {
-      { s.radius() } -> std::convertible_to<T>;
-    }, "NeighbourSearch: the type must define 'radius()', the search radius");
-    static_assert(requires(const S& s) {
-      { s.size() } -> std::convertible_to<index_t>;
-    }, "NeighbourSearch: the type must define 'size()', the number of particles searched");
-    static_assert(requires(const S& s, const Vec<S::dim, T>& x) {
-      s.for_each_neighbour(x, detail::NeighbourVisitorArchetype<S::dim, T>{});
-    }, "NeighbourSearch: the type must define 'for_each_neighbour(x, f)' calling f(j, x_ij, r) for every particle within radius()");
+    static_assert(
+        requires(const S& s) {
+          { s.radius() } -> std::convertible_to<T>;
+        }, "NeighbourSearch: the type must define 'radius()', the search radius");
+    static_assert(
+        requires(const S& s) {
+          { s.size() } -> std::convertible_to<index_t>;
+        }, "NeighbourSearch: the type must define 'size()', the number of particles searched");
+    static_assert(
+        requires(const S& s, const Vec<S::dim, T>& x) {
+          s.for_each_neighbour(x, detail::NeighbourVisitorArchetype<S::dim, T>{});
+        },
+        "NeighbourSearch: the type must define 'for_each_neighbour(x, f)' calling f(j, x_ij, r) for every particle "
+        "within radius()");
   }
   return true;
 }

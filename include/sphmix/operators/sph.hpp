@@ -109,8 +109,10 @@ void interpolate(const K& kernel, const S& search, const std::vector<Vec<K::dim,
 /// `min_det`, e.g. an isolated particle) L = I is kept instead. Only the first `count` targets
 /// are computed (all by default), so that halo copies can be skipped.
 template <SmoothingKernel K, NeighbourSearch S>
-void correction_matrices(const K& kernel, const S& search, const std::vector<Vec<K::dim, typename K::scalar_type>>& x_target,
-                         const std::vector<typename K::scalar_type>& volume, std::vector<Mat<K::dim, typename K::scalar_type>>& out,
+void correction_matrices(const K& kernel, const S& search,
+                         const std::vector<Vec<K::dim, typename K::scalar_type>>& x_target,
+                         const std::vector<typename K::scalar_type>& volume,
+                         std::vector<Mat<K::dim, typename K::scalar_type>>& out,
                          typename K::scalar_type min_det = typename K::scalar_type(1e-3),
                          index_t count = static_cast<index_t>(-1)) {
   using T = typename K::scalar_type;
@@ -132,8 +134,8 @@ void correction_matrices(const K& kernel, const S& search, const std::vector<Vec
 /// source are one set). Pass an empty `correction` for none.
 template <SmoothingKernel K, NeighbourSearch S, class V>
 void gradient(const K& kernel, const S& search, const std::vector<Vec<K::dim, typename K::scalar_type>>& x_target,
-              const std::vector<V>& f_target, const std::vector<typename K::scalar_type>& volume, const std::vector<V>& f,
-              const std::vector<Mat<K::dim, typename K::scalar_type>>& correction,
+              const std::vector<V>& f_target, const std::vector<typename K::scalar_type>& volume,
+              const std::vector<V>& f, const std::vector<Mat<K::dim, typename K::scalar_type>>& correction,
               std::vector<detail::gradient_t<K::dim, typename K::scalar_type, V>>& out) {
   using T = typename K::scalar_type;
   constexpr int D = K::dim;
@@ -186,7 +188,8 @@ void divergence(const K& kernel, const S& search, const std::vector<Vec<K::dim, 
 /// Target and source are one set.
 template <SmoothingKernel K, NeighbourSearch S>
 void symmetric_gradient(const K& kernel, const S& search, const std::vector<Vec<K::dim, typename K::scalar_type>>& x,
-                        const std::vector<typename K::scalar_type>& mass, const std::vector<typename K::scalar_type>& density,
+                        const std::vector<typename K::scalar_type>& mass,
+                        const std::vector<typename K::scalar_type>& density,
                         const std::vector<typename K::scalar_type>& f,
                         std::vector<Vec<K::dim, typename K::scalar_type>>& out) {
   using T = typename K::scalar_type;

@@ -58,7 +58,8 @@ void parallel_for(index_t n, F&& f, index_t min_parallel = kParallelMin) {
 /// ignores them: the result is the largest non-NaN value, whatever the thread count.
 template <class T, class F>
 T parallel_max(index_t n, T init, F&& f) {
-  const index_t chunks = std::max<index_t>(1, std::min<index_t>(static_cast<index_t>(max_threads()), n / kParallelMinCheap));
+  const index_t chunks =
+      std::max<index_t>(1, std::min<index_t>(static_cast<index_t>(max_threads()), n / kParallelMinCheap));
   std::vector<T> part(chunks, init);
   parallel_for(
       chunks,

@@ -172,8 +172,8 @@ class ParticleSet {
 
  private:
   using tags_tuple = std::tuple<field::GlobalId, Tags...>;
-  using data_tuple = std::tuple<std::vector<field_value_t<field::GlobalId, Dim, T>>,
-                                std::vector<field_value_t<Tags, Dim, T>>...>;
+  using data_tuple =
+      std::tuple<std::vector<field_value_t<field::GlobalId, Dim, T>>, std::vector<field_value_t<Tags, Dim, T>>...>;
 
   template <class Tag>
   static constexpr std::size_t index_of() {

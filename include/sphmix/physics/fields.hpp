@@ -34,7 +34,7 @@ using SoilSet = ParticleSet<Dim, T, field::Position, field::Velocity, field::Mas
 /// Pore (or free) water particles. Density is the apparent density ρ_f = n ρ̃_f; mass
 /// m = n₀ ρ̃_f ΔV. Porosity is interpolated from the soil around (1 in pure water).
 template <int Dim, Scalar T = double>
-using WaterSet =
-    ParticleSet<Dim, T, field::Position, field::Velocity, field::Mass, field::Density, field::Porosity, field::Pressure>;
+using WaterSet = ParticleSet<Dim, T, field::Position, field::Velocity, field::Mass, field::Density, field::Porosity,
+                             field::Pressure>;
 
 }  // namespace sphmix

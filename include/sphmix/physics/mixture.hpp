@@ -15,8 +15,8 @@
 #include <sphmix/physics/fields.hpp>
 #include <sphmix/physics/materials.hpp>
 
-#include <type_traits>
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 namespace sphmix {
@@ -24,12 +24,12 @@ namespace sphmix {
 /// Material and numerical parameters that are not part of a constitutive law.
 template <int Dim, Scalar T = double>
 struct MixtureParameters {
-  T soil_grain_density = T(2000);   ///< ρ̃_s [kg/m³], constant (incompressible grains)
-  T conductivity = T(0.01);         ///< hydraulic conductivity k [m/s] (Darcy: q = −(k/γ_w)∇p)
-  T gravity_for_darcy = T(9.81);    ///< g in γ_w = ρ̃_f g, used by the drag law (eq. 9) [m/s²]
-  T water_viscosity = T(1e-3);      ///< dynamic viscosity μ_f [Pa s]
+  T soil_grain_density = T(2000);             ///< ρ̃_s [kg/m³], constant (incompressible grains)
+  T conductivity = T(0.01);                   ///< hydraulic conductivity k [m/s] (Darcy: q = −(k/γ_w)∇p)
+  T gravity_for_darcy = T(9.81);              ///< g in γ_w = ρ̃_f g, used by the drag law (eq. 9) [m/s²]
+  T water_viscosity = T(1e-3);                ///< dynamic viscosity μ_f [Pa s]
   Vec<Dim, T> gravity = Vec<Dim, T>::Zero();  ///< body force per unit mass [m/s²]
-  T spacing = T(0.5);               ///< initial particle spacing Δd [m]
+  T spacing = T(0.5);                         ///< initial particle spacing Δd [m]
 };
 
 /// Velocity gradient L = ∇v as a 3 × 3 matrix (zero third row and column in 2-D).
@@ -53,8 +53,13 @@ struct Mixture {
   /// searched again only when particles have moved by a total of more than the skin, or the
   /// halo has changed. Default: 10 % of the support radius.
   Mixture(Kernel w, Soil soil_law, Water water_eos, MixtureParameters<Dim, T> p)
-      : kernel(w), soil_law(soil_law), water_eos(water_eos), params(p), skin(T(0.1) * w.support_radius()),
-        soil_cells(w.support_radius() + skin), water_cells(w.support_radius() + skin) {}
+      : kernel(w),
+        soil_law(soil_law),
+        water_eos(water_eos),
+        params(p),
+        skin(T(0.1) * w.support_radius()),
+        soil_cells(w.support_radius() + skin),
+        water_cells(w.support_radius() + skin) {}
 
   Kernel kernel;
   Soil soil_law;
@@ -76,11 +81,11 @@ struct Mixture {
   /// Neighbour pairs of owned targets: soil→soil, water→water, soil→water (water neighbours
   /// of soil particles), water→soil. Every term reads these instead of searching again.
   PairList<Dim, T> soil_soil, water_water, soil_water, water_soil;
-  std::vector<T> soil_volume, water_volume;    ///< m/ρ, owned + halo
+  std::vector<T> soil_volume, water_volume;            ///< m/ρ, owned + halo
   std::vector<mat> soil_correction, water_correction;  ///< L_i, owned + halo
-  std::vector<Mat3<T>> soil_vel_grad;          ///< corrected ∇v_s (3 × 3), owned
-  std::vector<mat> water_vel_grad;             ///< corrected ∇v_f, owned
-  std::vector<T> soil_div, water_div;          ///< corrected ∇·v, owned
+  std::vector<Mat3<T>> soil_vel_grad;                  ///< corrected ∇v_s (3 × 3), owned
+  std::vector<mat> water_vel_grad;                     ///< corrected ∇v_f, owned
+  std::vector<T> soil_div, water_div;                  ///< corrected ∇·v, owned
 
   /// Workspace the terms borrow within one accumulate call (per-particle values of the current
   /// evaluation), kept here so that its capacity is reused instead of allocated every call.
@@ -140,7 +145,8 @@ struct Mixture {
                          index_t n_targets, const HaloMap& halo) const {
     if (!rec.valid || rec.source_x.size() != sources.size() || rec.target_x.size() != n_targets) return false;
     if (rec.halo_source != halo.source || rec.halo_planes != halo.planes) return false;
-    const T ds = parallel_max(sources.size(), T(0), [&](index_t k) { return (sources[k] - rec.source_x[k]).squaredNorm(); });
+    const T ds =
+        parallel_max(sources.size(), T(0), [&](index_t k) { return (sources[k] - rec.source_x[k]).squaredNorm(); });
     const T dt = parallel_max(n_targets, T(0), [&](index_t k) { return (targets[k] - rec.target_x[k]).squaredNorm(); });
     // A pair's distance changes by at most the sum of its two displacements.
     return std::sqrt(ds) + std::sqrt(dt) < skin;
@@ -225,7 +231,8 @@ struct Mixture {
     const auto& m = set.template get<field::Mass>();
     const auto& rho = set.template get<field::Density>();
     out.resize(set.size());
-    parallel_for(set.size(), [&](index_t i) { out[i] = m[i] / rho[i]; }, kParallelMinCheap);
+    parallel_for(
+        set.size(), [&](index_t i) { out[i] = m[i] / rho[i]; }, kParallelMinCheap);
   }
 
   /// Clears the rate arrays to the owned sizes.

@@ -52,7 +52,8 @@ struct MassAndPorosity {
       m.soil_dn[i] += (T(1) - n_s[i]) * m.soil_div[i];
     });
     const auto& rho_w = m.water.template get<field::Density>();
-    parallel_for(m.water.owned_size(), [&](index_t a) { m.water_drho[a] += -rho_w[a] * m.water_div[a]; }, kParallelMinCheap);
+    parallel_for(
+        m.water.owned_size(), [&](index_t a) { m.water_drho[a] += -rho_w[a] * m.water_div[a]; }, kParallelMinCheap);
   }
 };
 
@@ -268,7 +269,8 @@ struct WaterPressureGradient {
     // p/ρ² once per particle (owned and halo) rather than once per pair: the same bits.
     auto& pr2 = m.scratch.scalar_a;
     pr2.resize(m.water.size());
-    parallel_for(m.water.size(), [&](index_t b) { pr2[b] = p[b] / (rho[b] * rho[b]); }, kParallelMinCheap);
+    parallel_for(
+        m.water.size(), [&](index_t b) { pr2[b] = p[b] / (rho[b] * rho[b]); }, kParallelMinCheap);
     parallel_for(m.water.owned_size(), [&](index_t a) {
       const T pa = pr2[a];
       const auto& la = m.water_correction[a];
@@ -428,9 +430,7 @@ struct PorePressureCoupling {
     });
     parallel_for(m.water.owned_size(), [&](index_t a) {
       typename M::vec f = M::vec::Zero();
-      m.water_soil.for_each(a, [&](const auto& pr) {
-        f -= pair(pr.j, a, typename M::vec(-pr.grad));
-      });
+      m.water_soil.for_each(a, [&](const auto& pr) { f -= pair(pr.j, a, typename M::vec(-pr.grad)); });
       m.water_acc[a] += f / mw[a];
     });
   }
@@ -499,8 +499,10 @@ struct DarcyDrag {
     // C_i/m_i and C_a/m_a once per particle (the same expressions as per pair: the same bits).
     rate_s_.resize(m.soil.owned_size());
     rate_w_.resize(m.water.owned_size());
-    parallel_for(m.soil.owned_size(), [&](index_t i) { rate_s_[i] = total_s_[i] * inv_ms(i); }, kParallelMinCheap);
-    parallel_for(m.water.owned_size(), [&](index_t a) { rate_w_[a] = total_w_[a] / mw[a]; }, kParallelMinCheap);
+    parallel_for(
+        m.soil.owned_size(), [&](index_t i) { rate_s_[i] = total_s_[i] * inv_ms(i); }, kParallelMinCheap);
+    parallel_for(
+        m.water.owned_size(), [&](index_t a) { rate_w_[a] = total_w_[a] / mw[a]; }, kParallelMinCheap);
     auto impulse = [&](index_t i, index_t a, T c) {
       const T denom = T(1) + dt * (rate_s_[i] + rate_w_[a]);
       return vec(c * dt * (vw[a] - vs[i]) / denom);
@@ -526,8 +528,10 @@ struct DarcyDrag {
       }
       dv_water[a] = -sum / mw[a];
     });
-    parallel_for(vs.size(), [&](index_t i) { vs[i] += dv_soil[i]; }, kParallelMinCheap);
-    parallel_for(vw.size(), [&](index_t a) { vw[a] += dv_water[a]; }, kParallelMinCheap);
+    parallel_for(
+        vs.size(), [&](index_t i) { vs[i] += dv_soil[i]; }, kParallelMinCheap);
+    parallel_for(
+        vw.size(), [&](index_t a) { vw[a] += dv_water[a]; }, kParallelMinCheap);
   }
 
   /// Explicit stability limit 2/β (infinite for the implicit treatment).
@@ -647,8 +651,10 @@ struct Gravity {
   template <class M>
   void accumulate(M& m) const {
     const auto g = m.params.gravity;
-    parallel_for(m.soil_acc.size(), [&](index_t i) { m.soil_acc[i] += g; }, kParallelMinCheap);
-    parallel_for(m.water_acc.size(), [&](index_t a) { m.water_acc[a] += g; }, kParallelMinCheap);
+    parallel_for(
+        m.soil_acc.size(), [&](index_t i) { m.soil_acc[i] += g; }, kParallelMinCheap);
+    parallel_for(
+        m.water_acc.size(), [&](index_t a) { m.water_acc[a] += g; }, kParallelMinCheap);
   }
 };
 

@@ -3,8 +3,8 @@
 /// Alias templates naming the standard assemblies, so that a solver reads like the paper.
 
 #include <sphmix/boundary/ghost_box.hpp>
-#include <sphmix/kernel/wendland.hpp>
 #include <sphmix/boundary/plate.hpp>
+#include <sphmix/kernel/wendland.hpp>
 #include <sphmix/step/stepping.hpp>
 
 namespace sphmix {
@@ -13,9 +13,9 @@ namespace sphmix {
 template <class B, class Integrator = Midpoint>
 using PaperMixtureStep =
     SteppingPolicyWith<Integrator, B, terms::MassAndPorosity, terms::DensityDiffusion, terms::EffectiveStressRate,
-                   terms::EffectiveStressDivergence, terms::SoilArtificialViscosity, terms::SoilArtificialStress,
-                   terms::WaterPressureGradient, terms::WaterArtificialViscosity, terms::WaterArtificialPressure,
-                   terms::WaterViscousStress, terms::PorePressureCoupling, terms::DarcyDrag, terms::Gravity>;
+                       terms::EffectiveStressDivergence, terms::SoilArtificialViscosity, terms::SoilArtificialStress,
+                       terms::WaterPressureGradient, terms::WaterArtificialViscosity, terms::WaterArtificialPressure,
+                       terms::WaterViscousStress, terms::PorePressureCoupling, terms::DarcyDrag, terms::Gravity>;
 
 /// The paper's section 4 boundaries: ghost walls and a (servo) contact plate.
 template <int Dim, class T = double>

@@ -42,14 +42,14 @@ struct HealthCriteria {
 struct HealthProblem {
   enum class Kind { not_finite, outside_domain, dt_collapse };
   Kind kind = Kind::not_finite;
-  std::string phase;    ///< "soil" or "water" ("" when no particle is involved)
-  std::size_t index = 0;      ///< owned index of the particle
+  std::string phase;      ///< "soil" or "water" ("" when no particle is involved)
+  std::size_t index = 0;  ///< owned index of the particle
   std::uint64_t global_id = 0;
-  std::string field;    ///< field label ("position", "pressure", ...) or "time step"
-  std::string value;    ///< the offending value as text
-  std::string detail;   ///< the bound it broke
-  double time = 0;      ///< simulated time of the state checked [s]
-  long step = 0;        ///< steps completed when checked
+  std::string field;   ///< field label ("position", "pressure", ...) or "time step"
+  std::string value;   ///< the offending value as text
+  std::string detail;  ///< the bound it broke
+  double time = 0;     ///< simulated time of the state checked [s]
+  long step = 0;       ///< steps completed when checked
 
   [[nodiscard]] std::string message() const {
     std::ostringstream os;

@@ -17,10 +17,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <type_traits>
 #include <limits>
 #include <string>
 #include <tuple>
+#include <type_traits>
 #include <vector>
 
 namespace sphmix {
@@ -65,7 +65,8 @@ class SteppingPolicyWith {
   double cfl = 0.2;
 
   SteppingPolicyWith() = default;
-  explicit SteppingPolicyWith(B boundaries, Terms... terms) : boundaries_(std::move(boundaries)), terms_(std::move(terms)...) {}
+  explicit SteppingPolicyWith(B boundaries, Terms... terms)
+      : boundaries_(std::move(boundaries)), terms_(std::move(terms)...) {}
 
   [[nodiscard]] B& boundaries() { return boundaries_; }
   [[nodiscard]] const B& boundaries() const { return boundaries_; }
@@ -77,7 +78,8 @@ class SteppingPolicyWith {
   /// One evaluation of every rate at the current state of m.
   template <class M>
   void evaluate(M& m) {
-    static_assert((ForceTerm<Terms, M> && ...), "SteppingPolicy: every term must model ForceTerm (accumulate(m), name)");
+    static_assert((ForceTerm<Terms, M> && ...),
+                  "SteppingPolicy: every term must model ForceTerm (accumulate(m), name)");
     m.soil.clear_halo();
     m.water.clear_halo();
     m.soil_halo.clear();
@@ -149,13 +151,16 @@ class SteppingPolicyWith {
     auto consider = [&out](double limit, const char* name) {
       if (limit < out.dt) out = {limit, name};
     };
-    std::apply([&](const auto&... t) {
-      (
-          [&] {
-            if constexpr (requires { t.time_step_limit(m); }) consider(double(T(0.5) * t.time_step_limit(m)), t.name);
-          }(),
-          ...);
-    }, terms_);
+    std::apply(
+        [&](const auto&... t) {
+          (
+              [&] {
+                if constexpr (requires { t.time_step_limit(m); })
+                  consider(double(T(0.5) * t.time_step_limit(m)), t.name);
+              }(),
+              ...);
+        },
+        terms_);
     boundaries_.each([&](const auto& h) {
       if constexpr (requires { h.time_step_limit(m); }) consider(double(h.time_step_limit(m)), h.name);
     });
@@ -257,8 +262,10 @@ class SteppingPolicyWith {
     kick(m, half);
     m.drift_weight = T(1);  // x_{n+1} = x_n + Δt v½: a velocity change Δv moves x by Δt Δv
     constrain(m, dt);
-    parallel_for(ns, [&](index_t i) { xs[i] = m.x0_soil[i] + dt * vs[i]; }, kParallelMinCheap);
-    parallel_for(nw, [&](index_t a) { xw[a] = m.x0_water[a] + dt * vw[a]; }, kParallelMinCheap);
+    parallel_for(
+        ns, [&](index_t i) { xs[i] = m.x0_soil[i] + dt * vs[i]; }, kParallelMinCheap);
+    parallel_for(
+        nw, [&](index_t a) { xw[a] = m.x0_water[a] + dt * vw[a]; }, kParallelMinCheap);
     advance_rates(m, dt);
     m.time += dt;
     finish_step(m, dt);
@@ -274,8 +281,11 @@ class SteppingPolicyWith {
     // Predicted velocities for the evaluation at t_{n+1}.
     m.v_half_soil.assign(vs.begin(), vs.begin() + std::ptrdiff_t(ns));
     m.v_half_water.assign(vw.begin(), vw.begin() + std::ptrdiff_t(nw));
-    if (!m.soil_held) parallel_for(ns, [&](index_t i) { vs[i] = m.v_half_soil[i] + half * m.acc0_soil[i]; }, kParallelMinCheap);
-    parallel_for(nw, [&](index_t a) { vw[a] = m.v_half_water[a] + half * m.acc0_water[a]; }, kParallelMinCheap);
+    if (!m.soil_held)
+      parallel_for(
+          ns, [&](index_t i) { vs[i] = m.v_half_soil[i] + half * m.acc0_soil[i]; }, kParallelMinCheap);
+    parallel_for(
+        nw, [&](index_t a) { vw[a] = m.v_half_water[a] + half * m.acc0_water[a]; }, kParallelMinCheap);
     constrain_predicted(m, half);
     evaluate(m);
     cached_ = true;
@@ -284,12 +294,17 @@ class SteppingPolicyWith {
     auto& nsp = m.soil.template get<field::Porosity>();
     auto& ss = m.soil.template get<field::EffectiveStress>();
     auto& rw = m.water.template get<field::Density>();
-    parallel_for(ns, [&](index_t i) {
-      rs[i] = m.rho0_soil[i] + half * (m.drho0_soil[i] + m.soil_drho[i]);
-      nsp[i] = m.n0_soil[i] + half * (m.dn0_soil[i] + m.soil_dn[i]);
-      ss[i] = m.s0_soil[i] + half * (m.ds0_soil[i] + m.soil_dstress[i]);
-    }, kParallelMinCheap);
-    parallel_for(nw, [&](index_t a) { rw[a] = m.rho0_water[a] + half * (m.drho0_water[a] + m.water_drho[a]); }, kParallelMinCheap);
+    parallel_for(
+        ns,
+        [&](index_t i) {
+          rs[i] = m.rho0_soil[i] + half * (m.drho0_soil[i] + m.soil_drho[i]);
+          nsp[i] = m.n0_soil[i] + half * (m.dn0_soil[i] + m.soil_dn[i]);
+          ss[i] = m.s0_soil[i] + half * (m.ds0_soil[i] + m.soil_dstress[i]);
+        },
+        kParallelMinCheap);
+    parallel_for(
+        nw, [&](index_t a) { rw[a] = m.rho0_water[a] + half * (m.drho0_water[a] + m.water_drho[a]); },
+        kParallelMinCheap);
     second_kick(m, half);
   }
 
@@ -301,8 +316,11 @@ class SteppingPolicyWith {
     const index_t ns = m.soil.owned_size();
     const index_t nw = m.water.owned_size();
     std::vector<typename M::vec> s(m.v_half_soil), w(m.v_half_water);
-    if (!m.soil_held) parallel_for(ns, [&](index_t i) { s[i] += half * m.soil_acc[i]; }, kParallelMinCheap);
-    parallel_for(nw, [&](index_t a) { w[a] += half * m.water_acc[a]; }, kParallelMinCheap);
+    if (!m.soil_held)
+      parallel_for(
+          ns, [&](index_t i) { s[i] += half * m.soil_acc[i]; }, kParallelMinCheap);
+    parallel_for(
+        nw, [&](index_t a) { w[a] += half * m.water_acc[a]; }, kParallelMinCheap);
     implicit(m, half, s, w);
     std::copy(s.begin(), s.end(), vs.begin());
     std::copy(w.begin(), w.end(), vw.begin());
@@ -325,8 +343,10 @@ class SteppingPolicyWith {
     advance_rates(m, half);
     kick(m, half);
     constrain_predicted(m, half);
-    parallel_for(ns, [&](index_t i) { xs[i] = m.x0_soil[i] + half * m.v0_soil[i]; }, kParallelMinCheap);
-    parallel_for(nw, [&](index_t a) { xw[a] = m.x0_water[a] + half * m.v0_water[a]; }, kParallelMinCheap);
+    parallel_for(
+        ns, [&](index_t i) { xs[i] = m.x0_soil[i] + half * m.v0_soil[i]; }, kParallelMinCheap);
+    parallel_for(
+        nw, [&](index_t a) { xw[a] = m.x0_water[a] + half * m.v0_water[a]; }, kParallelMinCheap);
     m.time += half;
     evaluate(m);
     advance_rates(m, dt);
@@ -335,21 +355,25 @@ class SteppingPolicyWith {
     kick(m, dt);
     m.drift_weight = T(0.5);  // x_{n+1} = x_n + Δt (v_n + v_{n+1})/2
     constrain(m, dt);
-    parallel_for(ns, [&](index_t i) { xs[i] = m.x0_soil[i] + half * (m.v0_soil[i] + vs[i]); }, kParallelMinCheap);
-    parallel_for(nw, [&](index_t a) { xw[a] = m.x0_water[a] + half * (m.v0_water[a] + vw[a]); }, kParallelMinCheap);
+    parallel_for(
+        ns, [&](index_t i) { xs[i] = m.x0_soil[i] + half * (m.v0_soil[i] + vs[i]); }, kParallelMinCheap);
+    parallel_for(
+        nw, [&](index_t a) { xw[a] = m.x0_water[a] + half * (m.v0_water[a] + vw[a]); }, kParallelMinCheap);
     m.time += half;
     finish_step(m, dt);
   }
 
   template <class M, class V>
   void implicit(M& m, typename M::scalar_type dt, V& vs, V& vw) {
-    std::apply([&](const auto&... t) {
-      (
-          [&] {
-            if constexpr (requires { t.implicit_update(m, dt, vs, vw); }) t.implicit_update(m, dt, vs, vw);
-          }(),
-          ...);
-    }, terms_);
+    std::apply(
+        [&](const auto&... t) {
+          (
+              [&] {
+                if constexpr (requires { t.implicit_update(m, dt, vs, vw); }) t.implicit_update(m, dt, vs, vw);
+              }(),
+              ...);
+        },
+        terms_);
   }
 
  private:
@@ -360,8 +384,11 @@ class SteppingPolicyWith {
     auto& vw = m.water.template get<field::Velocity>();
     const index_t ns = m.soil.owned_size();
     const index_t nw = m.water.owned_size();
-    if (!m.soil_held) parallel_for(ns, [&](index_t i) { vs[i] += dt * m.soil_acc[i]; }, kParallelMinCheap);
-    parallel_for(nw, [&](index_t a) { vw[a] += dt * m.water_acc[a]; }, kParallelMinCheap);
+    if (!m.soil_held)
+      parallel_for(
+          ns, [&](index_t i) { vs[i] += dt * m.soil_acc[i]; }, kParallelMinCheap);
+    parallel_for(
+        nw, [&](index_t a) { vw[a] += dt * m.water_acc[a]; }, kParallelMinCheap);
     vs.resize(ns);  // halo velocities are not integrated
     vw.resize(nw);
     implicit(m, dt, vs, vw);
@@ -377,12 +404,16 @@ class SteppingPolicyWith {
     auto& nsp = m.soil.template get<field::Porosity>();
     auto& ss = m.soil.template get<field::EffectiveStress>();
     auto& rw = m.water.template get<field::Density>();
-    parallel_for(m.soil.owned_size(), [&](index_t i) {
-      rs[i] = m.rho0_soil[i] + dt * m.soil_drho[i];
-      nsp[i] = m.n0_soil[i] + dt * m.soil_dn[i];
-      ss[i] = m.s0_soil[i] + dt * m.soil_dstress[i];
-    }, kParallelMinCheap);
-    parallel_for(m.water.owned_size(), [&](index_t a) { rw[a] = m.rho0_water[a] + dt * m.water_drho[a]; }, kParallelMinCheap);
+    parallel_for(
+        m.soil.owned_size(),
+        [&](index_t i) {
+          rs[i] = m.rho0_soil[i] + dt * m.soil_drho[i];
+          nsp[i] = m.n0_soil[i] + dt * m.soil_dn[i];
+          ss[i] = m.s0_soil[i] + dt * m.soil_dstress[i];
+        },
+        kParallelMinCheap);
+    parallel_for(
+        m.water.owned_size(), [&](index_t a) { rw[a] = m.rho0_water[a] + dt * m.water_drho[a]; }, kParallelMinCheap);
   }
 
   B boundaries_;

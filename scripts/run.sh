@@ -13,6 +13,10 @@ build_dir=build/release
 
 main_job() {
   local exe="${build_dir}/examples/consolidation/consolidation"
+  # Idle OpenMP threads sleep instead of spinning: on a machine whose cores are shared, spinning
+  # threads waiting for a descheduled one made the paper case 19x slower (0.3 s simulated:
+  # 27.2 s wall unset, 1.43 s passive; docs/performance.md). libgomp reads it at start-up.
+  export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
   echo "run.sh: ${exe} --output consolidation-output $*"
   "${exe}" --output consolidation-output "$@"
 }

@@ -19,20 +19,24 @@ using ConsolidationBoundaries = WallsAndPlates<2>;
 /// The paper's assembly (section 3 terms, section 4 boundaries).
 using ConsolidationStep = PaperMixtureStep<ConsolidationBoundaries>;
 
-/// Particles and materials: a saturated layer of superimposed soil and water, at rest,
-/// stress-free, without gravity unless the scenario asks for it.
-inline ConsolidationMixture make_consolidation_mixture(const ConsolidationScenario& s) {
-  MixtureParameters<2> p;
+/// A saturated lattice box [lo, hi] of the scenario's soil and water (spacing
+/// s.geometry.spacing), at rest and stress-free; gravity s.numerics.gravity along −e_Dim.
+template <int Dim>
+StandardMixture<Dim> make_saturated_box(const ConsolidationScenario& s, const Vec<Dim, double>& lo,
+                                        const Vec<Dim, double>& hi) {
+  MixtureParameters<Dim> p;
   p.soil_grain_density = s.soil.grain_density;
   p.conductivity = s.soil.conductivity;
   p.water_viscosity = s.water.viscosity;
-  p.gravity = Vec<2, double>(0.0, -s.numerics.gravity);
+  p.gravity = Vec<Dim, double>::Zero();
+  p.gravity[Dim - 1] = -s.numerics.gravity;
   p.spacing = s.geometry.spacing;
-  ConsolidationMixture m(WendlandC2<2>(s.smoothing_length()),
+  StandardMixture<Dim> m(WendlandC2<Dim>(s.smoothing_length()),
                          LinearElastic<>::from_lame(s.soil.lambda, s.soil.shear_modulus),
                          TaitWater<>(s.water.density, s.water.sound_speed), p);
-  SaturatedBox<2> box;
-  box.hi = Vec<2, double>(s.geometry.width, s.geometry.height);
+  SaturatedBox<Dim> box;
+  box.lo = lo;
+  box.hi = hi;
   box.spacing = s.geometry.spacing;
   box.porosity = s.soil.porosity;
   box.grain_density = s.soil.grain_density;
@@ -40,6 +44,12 @@ inline ConsolidationMixture make_consolidation_mixture(const ConsolidationScenar
   global_id_t id = 0;
   fill_saturated_box(box, m.soil, m.water, id);
   return m;
+}
+
+/// Particles and materials: a saturated layer of superimposed soil and water, at rest,
+/// stress-free, without gravity unless the scenario asks for it.
+inline ConsolidationMixture make_consolidation_mixture(const ConsolidationScenario& s) {
+  return make_saturated_box<2>(s, Vec<2, double>::Zero(), Vec<2, double>(s.geometry.width, s.geometry.height));
 }
 
 /// Undrained (coupled) wave speed c_u = √((M + K_f/n)/(ρ_s + ρ_f)) of the initial state.

@@ -11,6 +11,7 @@
 /// compression positive, and p is the pore pressure (compression positive).
 
 #include <sphmix/scenario/consolidation.hpp>
+#include <sphmix/scenario/consolidation_setup.hpp>
 #include <sphmix/scenario/lattice.hpp>
 #include <sphmix/step/assemblies.hpp>
 
@@ -46,33 +47,6 @@ PaperStepPlus<B, Integrator, Extra...> make_paper_step(B boundaries, const Conso
       std::move(extra)...);
   step.cfl = s.numerics.cfl;
   return step;
-}
-
-/// A saturated lattice box [lo, hi] of the scenario's soil and water (spacing
-/// s.geometry.spacing), at rest and stress-free; gravity s.numerics.gravity along −e_Dim.
-template <int Dim>
-StandardMixture<Dim> make_saturated_box(const ConsolidationScenario& s, const Vec<Dim, double>& lo,
-                                        const Vec<Dim, double>& hi) {
-  MixtureParameters<Dim> p;
-  p.soil_grain_density = s.soil.grain_density;
-  p.conductivity = s.soil.conductivity;
-  p.water_viscosity = s.water.viscosity;
-  p.gravity = Vec<Dim, double>::Zero();
-  p.gravity[Dim - 1] = -s.numerics.gravity;
-  p.spacing = s.geometry.spacing;
-  StandardMixture<Dim> m(WendlandC2<Dim>(s.smoothing_length()),
-                         LinearElastic<>::from_lame(s.soil.lambda, s.soil.shear_modulus),
-                         TaitWater<>(s.water.density, s.water.sound_speed), p);
-  SaturatedBox<Dim> box;
-  box.lo = lo;
-  box.hi = hi;
-  box.spacing = s.geometry.spacing;
-  box.porosity = s.soil.porosity;
-  box.grain_density = s.soil.grain_density;
-  box.water_density = s.water.density;
-  global_id_t id = 0;
-  fill_saturated_box(box, m.soil, m.water, id);
-  return m;
 }
 
 /// Material constants of a scenario that the reference solutions need.

@@ -217,10 +217,11 @@ int run(const Options& opt) {
   } catch (const ScenarioError& e) {
     throw located(e);
   }
-  if (s.numerics.threads > 0) set_threads(s.numerics.threads);
-
   // ---- particles and stepping policy ----------------------------------------------------
   ConsolidationMixture m = make_consolidation_mixture(s);
+  // numerics.threads = 0: as many threads as the problem size repays (one at the paper's 1 600
+  // particles; see threads_for).
+  set_threads(s.numerics.threads > 0 ? s.numerics.threads : threads_for(m.soil.owned_size() + m.water.owned_size()));
   // The time step: adaptive from the coupled wave speed (and viscosity, drag), or the fixed
   // one requested, which must not exceed the stability limit.
   TimeStepChoice limit;
@@ -606,7 +607,9 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", opt.output, "Output directory (overrides output.directory)");
   app.add_option("--spacing", opt.spacing, "Particle spacing in m (overrides geometry.spacing)")->check(positive);
   app.add_option("--end-time", opt.end_time, "Simulated time in s (overrides numerics.end_time)")->check(positive);
-  app.add_option("--threads", opt.threads, "OpenMP threads, 0 = all (overrides numerics.threads)")->check(non_negative);
+  app.add_option("--threads", opt.threads,
+                 "OpenMP threads, 0 = automatic: one per 5000 particles, at most all (overrides numerics.threads)")
+      ->check(non_negative);
   app.add_flag("!--no-plots", opt.plots, "Do not run gnuplot for the PNG figures");
   app.add_flag("!--no-vtu", opt.vtu, "Do not write VTU snapshots");
   app.add_flag("-q,--quiet", opt.quiet, "No progress lines");

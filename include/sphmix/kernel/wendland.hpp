@@ -16,7 +16,8 @@ class WendlandC2 {
   using scalar_type = T;
 
   /// \param h smoothing length [m], > 0.
-  explicit WendlandC2(T h) : h_(h), inv_h_(T(1) / h), alpha_(normalisation(h)) {}
+  explicit WendlandC2(T h)
+      : h_(h), inv_h_(T(1) / h), alpha_(normalisation(h)), grad_coef_(T(-5) * alpha_ * inv_h_ * inv_h_) {}
 
   [[nodiscard]] T h() const { return h_; }
   [[nodiscard]] T support_radius() const { return T(2) * h_; }
@@ -37,9 +38,17 @@ class WendlandC2 {
     return alpha_ * T(-5) * q * a * a * a * inv_h_;
   }
 
-  [[nodiscard]] Vec<Dim, T> gradient(const Vec<Dim, T>& xij, T r) const {
-    return detail::radial_gradient<Dim, T>(dW_dr(r), xij, r);
+  /// (1/r) dW/dr = −5 α_d (1 − q/2)^3 / h², finite at r = 0: the gradient is this times x_ij,
+  /// with no division by r and no special case for a particle's own entry (x_ij = 0 gives 0).
+  /// Pair lists evaluate it for every pair at every evaluation, so the division mattered.
+  [[nodiscard]] T gradient_factor(T r) const {
+    const T q = r * inv_h_;
+    if (q >= T(2)) return T(0);
+    const T a = T(1) - T(0.5) * q;
+    return grad_coef_ * a * a * a;
   }
+
+  [[nodiscard]] Vec<Dim, T> gradient(const Vec<Dim, T>& xij, T r) const { return gradient_factor(r) * xij; }
 
  private:
   static T normalisation(T h) {
@@ -53,6 +62,7 @@ class WendlandC2 {
   T h_;
   T inv_h_;
   T alpha_;
+  T grad_coef_;  // −5 α_d / h²
 };
 
 }  // namespace sphmix

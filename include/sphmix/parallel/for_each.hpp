@@ -74,6 +74,20 @@ T parallel_max(index_t n, T init, F&& f) {
   return out;
 }
 
+/// Particles per thread below which another thread costs more than it gains. Every rate
+/// evaluation runs some sixty parallel loops; at the paper's 1 600 particles a team's start,
+/// barrier and (with OMP_WAIT_POLICY=passive) wake-up cost more than the loop, so two threads
+/// ran the consolidation case 1.3–4.8× slower than one on this 2-core machine, while at 10⁴
+/// particles per phase two threads gave 1.7–1.9× (docs/performance.md, "Threads").
+inline constexpr index_t kParticlesPerThread = 5000;
+
+/// Threads worth using for `particles` particles: one per `per_thread`, at least one, at most
+/// what OpenMP would use now (so OMP_NUM_THREADS still caps it).
+[[nodiscard]] inline int threads_for(index_t particles, index_t per_thread = kParticlesPerThread) {
+  const index_t wanted = std::max<index_t>(1, particles / std::max<index_t>(1, per_thread));
+  return static_cast<int>(std::min<index_t>(wanted, static_cast<index_t>(max_threads())));
+}
+
 /// Sets the number of threads for later parallel loops (no effect without OpenMP).
 inline void set_threads([[maybe_unused]] int n) {
 #if defined(_OPENMP)

@@ -372,9 +372,17 @@ int run(const Options& opt) {
                                       std::numeric_limits<double>::infinity(), s.soil.porosity, s.soil.conductivity,
                                       s.water.density * 9.81);
 
-  auto write_profile = [&](double t) {
+  // Profiles at output times that fall inside a step are interpolated linearly in time
+  // between the pressures sampled at the two ends of that step (second order, like the
+  // integrator), instead of cutting the step short to land on the time: a shorter step makes
+  // the plate's contact remove a whole step's penetration at once, the measured stress spikes
+  // and the servo answers it (a 3-D column's error at 0.5 s went from 0.7 % to 4.4 % of the
+  // load after one cut step). The field CSV is the state at the end of that step (≤ Δt later).
+  auto sample_profile = [&] {
     step.evaluate(m);  // fresh halo, cells and pressures at the current state
-    const std::vector<double> p = probe_water_pressure(m, probes);
+    return probe_water_pressure(m, probes);
+  };
+  auto write_profile = [&](double t, const std::vector<double>& p) {
     const std::vector<double> ref = biot.p_profile(load, depths, t);
     const std::vector<double> tz = terzaghi.p_profile(load, depths, t);
     double worst = 0;
@@ -437,12 +445,14 @@ int run(const Options& opt) {
   decltype(m.soil) good_soil;
   decltype(m.water) good_water;
   double good_time = 0;
-  Plate<2>::State good_plate;
+  Plate<2>::State good_plate;  // without its history: good_history records of the current one
+  std::size_t good_history = 0;
   auto keep_good = [&] {
     good_soil = m.soil;
     good_water = m.water;
     good_time = m.time;
-    good_plate = plate.state();
+    good_plate = plate.state_without_history();
+    good_history = plate.history().size();
   };
   auto fail_with_last_good = [&](const std::string& what) {
     m.soil = good_soil;
@@ -450,6 +460,8 @@ int run(const Options& opt) {
     m.soil.clear_halo();
     m.water.clear_halo();
     m.time = good_time;
+    good_plate.history.assign(plate.history().begin(),
+                              plate.history().begin() + static_cast<std::ptrdiff_t>(good_history));
     plate.set_state(good_plate);
     m.soil_search = no_record;
     m.water_search = no_record;
@@ -475,11 +487,13 @@ int run(const Options& opt) {
   install_signal_handlers();
   double next_progress = wall_seconds() + 2.0;
   while (m.time < t_end - eps) {
-    // Land exactly on the next output time.
-    double target_t = t_end;
-    if (ls.next_profile < s.output.profile_times.size())
-      target_t = std::min(target_t, s.output.profile_times[ls.next_profile]);
-    const double h = std::min(dt, target_t - m.time);
+    // Full steps; only the last one is shortened to end on t_end.
+    const double h = std::min(dt, t_end - m.time);
+    const double t_start = m.time;
+    const bool profile_inside =
+        ls.next_profile < s.output.profile_times.size() && s.output.profile_times[ls.next_profile] < m.time + h - eps;
+    std::vector<double> p_start;
+    if (profile_inside) p_start = sample_profile();
     keep_good();
     try {
       step.step(m, h);
@@ -514,9 +528,19 @@ int run(const Options& opt) {
       ls.next_history += s.output.history_interval;
     }
     if (ls.next_profile < s.output.profile_times.size() && m.time >= s.output.profile_times[ls.next_profile] - eps) {
-      write_profile(m.time);
+      const std::vector<double> p_end = sample_profile();
+      while (ls.next_profile < s.output.profile_times.size() &&
+             m.time >= s.output.profile_times[ls.next_profile] - eps) {
+        const double t_out = s.output.profile_times[ls.next_profile];
+        std::vector<double> p = p_end;
+        if (t_out < m.time - eps && !p_start.empty()) {
+          const double f = (t_out - t_start) / (m.time - t_start);
+          for (std::size_t k = 0; k < p.size(); ++k) p[k] = p_start[k] + f * (p_end[k] - p_start[k]);
+        }
+        write_profile(t_out, p);
+        ++ls.next_profile;
+      }
       history.write();
-      ++ls.next_profile;
     }
     if (m.time >= ls.next_vtu - eps) {
       step.evaluate(m);

@@ -107,3 +107,22 @@ TEST_CASE("Wendland C2 normalisation constant is the paper's 7/(4 pi h^2)", "[ke
   const double dd = h / 1.2;
   CHECK(k.value(0) / k.value(dd) == Approx(3.24).epsilon(0.01));
 }
+
+// The division-free forms the pair lists use must be the same function as value() and dW_dr():
+// gradient_factor(r)·r = dW/dr, value_and_factor(r) = (W(r), gradient_factor(r)), at r = 0 too.
+TEST_CASE("Wendland C2 gradient factor and fused evaluation agree with W and dW/dr", "[kernel]") {
+  const sphmix::WendlandC2<2> w(0.6);
+  const double h = w.h();
+  for (int k = 0; k <= 240; ++k) {
+    const double r = 2.0 * h * k / 200.0;  // runs past the support
+    const auto [value, factor] = w.value_and_factor(r);
+    CHECK(value == Approx(w.value(r)).epsilon(1e-12).margin(1e-15));
+    CHECK(factor == Approx(w.gradient_factor(r)).epsilon(1e-12).margin(1e-15));
+    CHECK(factor * r == Approx(w.dW_dr(r)).epsilon(1e-12).margin(1e-14));
+  }
+  // Own entry: x_ij = 0 gives a zero gradient with a finite factor.
+  CHECK(std::isfinite(w.gradient_factor(0.0)));
+  CHECK(w.gradient(sphmix::Vec<2, double>::Zero(), 0.0).norm() == 0.0);
+  CHECK(w.value_and_factor(2.0 * h).w == 0.0);
+  CHECK(w.value_and_factor(2.0 * h).f == 0.0);
+}

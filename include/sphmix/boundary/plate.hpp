@@ -89,6 +89,13 @@ class Plate {
     return {o_.point,      origin_,  reaction_, velocity_,     ghost_force_,   stress_,
             removed_mass_, max_pen_, history_,  soil_contact_, water_contact_, contact_sizes_};
   }
+  /// state() without the history. The history only grows, so a snapshot taken every step (the
+  /// last good state a blow-up falls back to) needs only its length: copying the whole history
+  /// each step made the paper case's 11 669 steps quadratic (≈ 0.7 s of memcpy).
+  [[nodiscard]] State state_without_history() const {
+    return {o_.point,      origin_,  reaction_, velocity_,     ghost_force_,   stress_,
+            removed_mass_, max_pen_, {},        soil_contact_, water_contact_, contact_sizes_};
+  }
   void set_state(State st) {
     o_.point = st.point;
     origin_ = st.origin;
@@ -136,7 +143,7 @@ class Plate {
           const index_t j = pr.j;
           if (!(m.soil_halo.planes_of(j, m.soil.owned_size()) & bit)) return;
           const Mat<Dim, T> sj = s[j].template topLeftCorner<Dim, Dim>() * m.soil_correction[j] / (rho[j] * rho[j]);
-          total += mass[i] * mass[j] * (si + sj) * pr.grad;
+          total += mass[i] * mass[j] * (si + sj) * pr.grad();
         });
       }
     }
@@ -152,7 +159,7 @@ class Plate {
         m.water_water.for_each(a, [&](const auto& pr) {
           const index_t b = pr.j;
           if (!(m.water_halo.planes_of(b, m.water.owned_size()) & bit)) return;
-          const vec g = T(0.5) * (m.water_correction[a] + m.water_correction[b]) * pr.grad;
+          const vec g = T(0.5) * (m.water_correction[a] + m.water_correction[b]) * pr.grad();
           total -= mass[a] * mass[b] * (pa + p[b] / (rho[b] * rho[b])) * g;
         });
       }

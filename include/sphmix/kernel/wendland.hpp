@@ -50,6 +50,20 @@ class WendlandC2 {
 
   [[nodiscard]] Vec<Dim, T> gradient(const Vec<Dim, T>& xij, T r) const { return gradient_factor(r) * xij; }
 
+  /// W(r) and gradient_factor(r) from one evaluation of (1 − q/2)^3, for pair lists, which
+  /// need both for every pair at every rate evaluation.
+  struct ValueAndFactor {
+    T w;
+    T f;
+  };
+  [[nodiscard]] ValueAndFactor value_and_factor(T r) const {
+    const T q = r * inv_h_;
+    if (q >= T(2)) return {T(0), T(0)};
+    const T a = T(1) - T(0.5) * q;
+    const T a3 = a * a * a;
+    return {alpha_ * a3 * a * (T(2) * q + T(1)), grad_coef_ * a3};
+  }
+
  private:
   static T normalisation(T h) {
     if constexpr (Dim == 2) {

@@ -21,13 +21,18 @@ template <int Dim, Scalar T = double>
   requires SupportedDimension<Dim>
 class PairList {
  public:
-  /// One neighbour j of a target i.
+  /// One neighbour j of a target i. The gradient is kept as its radial factor,
+  /// ∇_i W_ij = f · x_ij with f = (1/r) dW/dr, and no |x_ij| (the terms need only r² = x_ij·x_ij):
+  /// every pass over a list streams it, some twenty passes per step, so each byte counts
+  /// (2-D 56 → 40 bytes a pair, 3-D 72 → 48; at 10⁶ particles per phase in 3-D the lists are
+  /// most of the memory).
   struct Pair {
-    index_t j;         ///< index in the source set
-    T r;               ///< |x_ij|
-    T w;               ///< W(r)
-    Vec<Dim, T> xij;   ///< x_i − x_j
-    Vec<Dim, T> grad;  ///< ∇_i W_ij
+    index_t j;        ///< index in the source set
+    T w;              ///< W(|x_ij|)
+    T f;              ///< (1/r) dW/dr at r = |x_ij| (0 beyond the support)
+    Vec<Dim, T> xij;  ///< x_i − x_j
+    /// ∇_i W_ij.
+    [[nodiscard]] Vec<Dim, T> grad() const { return f * xij; }
   };
 
   /// Finds the neighbours of the first `count` targets (Dim × N positions) in `search`.
@@ -48,7 +53,8 @@ class PairList {
     parallel_for(count, [&](index_t i) {
       Pair* out = pairs_.data() + offset_[i];
       search.for_each_neighbour(targets[i], [&](index_t j, const Vec<Dim, T>& xij, T r) {
-        *out++ = Pair{j, r, kernel.value(r), xij, kernel.gradient(xij, r)};  // 0 beyond 2h
+        *out = Pair{j, T(0), T(0), xij};
+        set_kernel(kernel, *out++, r);  // 0 beyond 2h
       });
     });
   }
@@ -67,9 +73,7 @@ class PairList {
       for (index_t k = offset_[i]; k < offset_[i + 1]; ++k) {
         Pair& p = pairs_[k];
         p.xij = targets[i] - sources[p.j];
-        p.r = p.xij.norm();
-        p.w = kernel.value(p.r);
-        p.grad = kernel.gradient(p.xij, p.r);
+        set_kernel(kernel, p, p.xij.norm());
       }
     });
   }
@@ -95,6 +99,19 @@ class PairList {
   }
 
  private:
+  // W and ∇W of a pair whose x_ij is set; one kernel evaluation where the kernel offers both.
+  template <SmoothingKernel K>
+  static void set_kernel(const K& kernel, Pair& p, T r) {
+    if constexpr (requires { kernel.value_and_factor(r); }) {
+      const auto [w, f] = kernel.value_and_factor(r);
+      p.w = w;
+      p.f = f;
+    } else {
+      p.w = kernel.value(r);
+      p.f = r > T(0) ? kernel.dW_dr(r) / r : T(0);
+    }
+  }
+
   std::vector<index_t> offset_;
   std::vector<Pair> pairs_;
 };

@@ -270,8 +270,8 @@ struct Mixture {
       mat moment = mat::Zero();
       mat g = mat::Zero();
       soil_soil.for_each(i, [&](const auto& pr) {
-        moment.noalias() -= soil_volume[pr.j] * pr.grad * pr.xij.transpose();
-        g.noalias() += soil_volume[pr.j] * (vs[pr.j] - vs[i]) * pr.grad.transpose();
+        moment.noalias() -= soil_volume[pr.j] * pr.grad() * pr.xij.transpose();
+        g.noalias() += soil_volume[pr.j] * (vs[pr.j] - vs[i]) * pr.grad().transpose();
       });
       soil_correction[i] = invert(moment);
       const mat l = g * soil_correction[i].transpose();
@@ -282,8 +282,8 @@ struct Mixture {
       mat moment = mat::Zero();
       mat g = mat::Zero();
       water_water.for_each(a, [&](const auto& pr) {
-        moment.noalias() -= water_volume[pr.j] * pr.grad * pr.xij.transpose();
-        g.noalias() += water_volume[pr.j] * (vw[pr.j] - vw[a]) * pr.grad.transpose();
+        moment.noalias() -= water_volume[pr.j] * pr.grad() * pr.xij.transpose();
+        g.noalias() += water_volume[pr.j] * (vw[pr.j] - vw[a]) * pr.grad().transpose();
       });
       water_correction[a] = invert(moment);
       const mat l = g * water_correction[a].transpose();

@@ -107,7 +107,7 @@ struct DensityDiffusion {
         vec g = vec::Zero();
         m.water_water.for_each(a, [&](const auto& pr) {
           const index_t b = pr.j;
-          g += m.water_volume[b] * (rt[b] - rt[a]) * pr.grad;
+          g += m.water_volume[b] * (rt[b] - rt[a]) * pr.grad();
         });
         grad[a] = m.water_correction[a] * g;
       });
@@ -121,11 +121,10 @@ struct DensityDiffusion {
       m.water_water.for_each(a, [&](const auto& pr) {
         const index_t b = pr.j;
         const auto& xab = pr.xij;
-        const T r = pr.r;
         if (b == a) return;
         T psi = T(2) * (rt[a] - rt[b]);
         if (form == DiffusionForm::antuono) psi -= (grad[a] + grad[b]).dot(xab);
-        sum += m.water_volume[b] * psi * xab.dot(pr.grad) / (r * r + eps2);
+        sum += m.water_volume[b] * psi * xab.dot(pr.grad()) / (xab.squaredNorm() + eps2);
       });
       m.water_drho[a] += nw[a] * coef * sum;
     });
@@ -173,19 +172,17 @@ struct EffectiveStressDivergence {
         kParallelMinCheap);
     parallel_for(m.soil.owned_size(), [&](index_t i) {
       typename M::vec acc = M::vec::Zero();
-      m.soil_soil.for_each(i, [&](const auto& pr) { acc.noalias() += ms[pr.j] * (sl[i] + sl[pr.j]) * pr.grad; });
+      m.soil_soil.for_each(i, [&](const auto& pr) { acc.noalias() += ms[pr.j] * (sl[i] + sl[pr.j]) * pr.grad(); });
       m.soil_acc[i] += acc;
     });
   }
 };
 
 namespace detail {
-/// Monaghan's Π_ij (eq. 17–19) for one pair, zero when the pair separates.
-template <class T, class V>
-T monaghan_viscosity(const V& vij, const V& xij, T r, T h, T c, T rho_mean, T alpha, T beta) {
-  const T vx = vij.dot(xij);
-  if (vx >= T(0)) return T(0);
-  const T phi = h * vx / (r * r + T(0.01) * h * h);
+/// Monaghan's Π_ij (eq. 17–19) for an approaching pair, from v_ij·x_ij < 0 and r² = |x_ij|².
+template <class T>
+T monaghan_viscosity(T vx, T r2, T h, T c, T rho_mean, T alpha, T beta) {
+  const T phi = h * vx / (r2 + T(0.01) * h * h);
   return (-alpha * c * phi + beta * phi * phi) / rho_mean;
 }
 }  // namespace detail
@@ -223,18 +220,16 @@ struct ArtificialViscosity {
       typename M::vec acc = M::vec::Zero();
       pairs.for_each(i, [&](const auto& pr) {
         const index_t j = pr.j;
-        const auto& xij = pr.xij;
-        const T r = pr.r;
         if (j == i) return;
         const typename M::vec vij = v[i] - v[j];
-        // Separating pairs have Π = 0: the (soil: square-root) sound speed is only needed for
-        // the others. Π = 0 is still subtracted, so the sum is the same as with every pair.
-        T pi = T(0);
-        if (vij.dot(xij) < T(0)) {
-          const T rho_mean = T(0.5) * (rho[i] + rho[j]);
-          pi = detail::monaghan_viscosity(vij, xij, r, h, speed(rho_mean), rho_mean, T(alpha), T(beta));
-        }
-        acc -= mass[j] * pi * pr.grad;
+        const T vx = vij.dot(pr.xij);
+        // Separating pairs have Π = 0 and are skipped; only approaching ones need the (soil:
+        // square-root) sound speed.
+        if (vx >= T(0)) return;
+        const T rho_mean = T(0.5) * (rho[i] + rho[j]);
+        const T pi =
+            detail::monaghan_viscosity(vx, pr.xij.squaredNorm(), h, speed(rho_mean), rho_mean, T(alpha), T(beta));
+        acc -= mass[j] * pi * pr.grad();
       });
       out[i] += acc;
     });
@@ -277,7 +272,7 @@ struct WaterPressureGradient {
       typename M::vec acc = M::vec::Zero();
       m.water_water.for_each(a, [&](const auto& pr) {
         const index_t b = pr.j;
-        const typename M::vec g = T(0.5) * (la + m.water_correction[b]) * pr.grad;
+        const typename M::vec g = T(0.5) * (la + m.water_correction[b]) * pr.grad();
         acc -= mass[b] * (pa + pr2[b]) * g;
       });
       m.water_acc[a] += acc;
@@ -313,7 +308,7 @@ struct WaterArtificialPressure {
         const index_t b = pr.j;
         const T rs = ra + rfac(b);
         if (rs == T(0) || b == a) return;
-        acc -= mass[b] * std::pow(pr.w / wdd, expo) * rs * pr.grad;
+        acc -= mass[b] * std::pow(pr.w / wdd, expo) * rs * pr.grad();
       });
       m.water_acc[a] += acc;
     });
@@ -362,7 +357,7 @@ struct SoilArtificialStress {
       m.soil_soil.for_each(i, [&](const auto& pr) {
         const index_t j = pr.j;
         if (j == i || !(active[i] || active[j])) return;
-        acc += mass[j] * std::pow(pr.w / wdd, expo) * (rt[i] + rt[j]) * pr.grad;
+        acc += mass[j] * std::pow(pr.w / wdd, expo) * (rt[i] + rt[j]) * pr.grad();
       });
       m.soil_acc[i] += acc;
     });
@@ -425,12 +420,12 @@ struct PorePressureCoupling {
     };
     parallel_for(ns_owned, [&](index_t i) {
       typename M::vec f = M::vec::Zero();
-      m.soil_water.for_each(i, [&](const auto& pr) { f += pair(i, pr.j, pr.grad); });
+      m.soil_water.for_each(i, [&](const auto& pr) { f += pair(i, pr.j, pr.grad()); });
       m.soil_acc[i] += f / ms[i];
     });
     parallel_for(m.water.owned_size(), [&](index_t a) {
       typename M::vec f = M::vec::Zero();
-      m.water_soil.for_each(a, [&](const auto& pr) { f -= pair(pr.j, a, typename M::vec(-pr.grad)); });
+      m.water_soil.for_each(a, [&](const auto& pr) { f -= pair(pr.j, a, typename M::vec(-pr.grad())); });
       m.water_acc[a] += f / mw[a];
     });
   }
@@ -576,9 +571,13 @@ struct DarcyDrag {
       sum_w_[a] = s;
     });
     const T gw = m.water_eos.reference_density() * m.params.gravity_for_darcy / m.params.conductivity;
-    auto coef = [&](index_t i, index_t a, T w) {
-      return m.soil_volume[i] * m.water_volume[a] * nw[a] * nw[a] * gw * w * T(2) / (sum_s_[i] + sum_w_[a]);
-    };
+    // The water particle's factor 2 γ_w/k · V_a n_a² once per particle; the pair then costs one
+    // multiply chain and one division, by the same expression from both lists (the same bits).
+    auto& fw = m.scratch.scalar_a;
+    fw.resize(na);
+    parallel_for(
+        na, [&](index_t a) { fw[a] = T(2) * gw * m.water_volume[a] * nw[a] * nw[a]; }, kParallelMinCheap);
+    auto coef = [&](index_t i, index_t a, T w) { return m.soil_volume[i] * fw[a] * w / (sum_s_[i] + sum_w_[a]); };
     c_soil_.resize(m.soil_water.size());
     c_water_.resize(m.water_soil.size());
     total_s_.resize(ns);
@@ -631,7 +630,7 @@ struct WaterViscousStress {
       typename M::vec acc = M::vec::Zero();
       m.water_water.for_each(a, [&](const auto& pr) {
         const index_t b = pr.j;
-        acc.noalias() += mass[b] * (tau[a] + tau[b]) * pr.grad;
+        acc.noalias() += mass[b] * (tau[a] + tau[b]) * pr.grad();
       });
       m.water_acc[a] += acc;
     });

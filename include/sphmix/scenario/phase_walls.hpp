@@ -22,6 +22,21 @@
 /// pressure profile, e.g. steady seepage. Soil ghosts through such a plane would need the same
 /// shift in the pore-pressure coupling's interpolated pressure, which that term does not know:
 /// a plane with p_w ≠ 0 must therefore not mirror the soil (the constructor checks).
+///
+/// A drained free surface (`free_surface`): the skeleton's surface is traction-free there and
+/// the pore water drained (p = 0). Without soil ghosts the top soil row has a one-sided
+/// support, and the pore-pressure coupling and the drag of the water above it then see soil on
+/// one side only while the water (mirrored) sees a full support: in a seeping column this
+/// choked the outflow (a pressure drop of 3 times the Darcy gradient across the top rows,
+/// growing with time). Here the soil is mirrored too, with the antisymmetric stress
+/// σ_g = −σ (σ passes through zero on the plane: σ·n = 0, exact for a stress that is linear
+/// there) and its source's velocity (∂v/∂n = 0, so the surface may rise or sink), and as a
+/// drained plane its soil ghosts' interpolated pore pressure changes sign (as the coupling
+/// does for every permeable plane). The plane can follow the surface (set_plane_point).
+///
+/// Outflow: with a positive `removal_distance`, water that has passed a drained water plane by
+/// more than that distance is removed after each step and its mass accounted for, as a porous
+/// plate does (past the plane it makes no ghosts and is no longer part of the body).
 
 #include <sphmix/boundary/mirror_wall.hpp>
 #include <sphmix/boundary/plate.hpp>
@@ -40,6 +55,9 @@ struct PhasePlane {
   bool soil = true;         ///< mirrors the skeleton (a wall for the soil)
   bool water = true;        ///< mirrors the water
   T pressure = T(0);        ///< water pressure on a permeable plane [Pa]
+  /// For the soil: a traction-free surface rather than a wall (needs `soil` and a permeable
+  /// plane, i.e. a drained free surface of the mixture).
+  bool free_surface = false;
 };
 
 template <int Dim, Scalar T = double>
@@ -47,14 +65,25 @@ class PhaseWalls {
  public:
   static constexpr const char* name = "phase walls";
 
-  PhaseWalls(const std::vector<PhasePlane<Dim, T>>& planes, Slip slip)
-      : planes_(planes), soil_(select(planes, true), slip), water_(select(planes, false), slip) {
+  PhaseWalls(const std::vector<PhasePlane<Dim, T>>& planes, Slip slip, T removal_distance = T(0))
+      : planes_(planes),
+        soil_(select(planes, true), slip),
+        water_(select(planes, false), slip),
+        removal_(removal_distance) {
+    if (!(removal_distance >= T(0)))
+      throw std::invalid_argument("PhaseWalls: the removal distance must be >= 0 (0: no removal)");
     for (std::size_t k = 0; k < planes_.size(); ++k) {
       const auto& p = planes_[k];
       if (!p.soil && !p.water)
         throw std::invalid_argument("PhaseWalls: plane " + std::to_string(k) + " mirrors no phase");
       check_pressure(k, p.pressure);
       if (p.plane.permeable) permeable_ |= 1u << k;
+      if (p.free_surface) {
+        if (!p.soil || !p.plane.permeable)
+          throw std::invalid_argument("PhaseWalls: plane " + std::to_string(k) +
+                                      " is a free surface: it must mirror the soil and be permeable (drained)");
+        free_ |= 1u << k;
+      }
     }
   }
 
@@ -67,11 +96,24 @@ class PhaseWalls {
     planes_[k].pressure = p;
   }
   [[nodiscard]] T pressure(std::size_t k) const { return planes_.at(k).pressure; }
+  /// Moves plane `k` (for both phases that see it) through `point`, e.g. a free surface
+  /// following the skeleton.
+  void set_plane_point(std::size_t k, const Vec<Dim, T>& point) {
+    if (k >= planes_.size()) throw std::out_of_range("PhaseWalls::set_plane_point: no plane " + std::to_string(k));
+    planes_[k].plane.point = point;
+    if (planes_[k].soil) soil_.planes()[k].point = point;
+    if (planes_[k].water) water_.planes()[k].point = point;
+  }
+  [[nodiscard]] const WallPlane<Dim, T>& plane(std::size_t k) const { return planes_.at(k).plane; }
+  /// Water mass removed after passing a drained water plane [kg, or kg/m in 2-D].
+  [[nodiscard]] T removed_water_mass() const { return removed_; }
 
   template <class M>
   void soil_halo(M& m) const {
+    const index_t first = m.soil.size();
     soil_.soil_halo(m);
     m.permeable_planes = permeable_;
+    if (free_ != 0u) free_surface_ghosts(m, first);
   }
 
   template <class M>
@@ -88,7 +130,79 @@ class PhaseWalls {
     }
   }
 
+  template <class M>
+  void after_step(M& m, T) {
+    if (removal_ <= T(0)) return;
+    const auto& xw = m.water.template get<field::Position>();
+    const auto& mw = m.water.template get<field::Mass>();
+    T removed = T(0);
+    m.water.remove_if([&](index_t a) {
+      for (const auto& w : planes_) {
+        if (!w.water || !w.plane.permeable) continue;
+        if ((xw[a] - w.plane.point).dot(w.plane.normal.normalized()) <= -removal_) {
+          removed += mw[a];
+          return true;
+        }
+      }
+      return false;
+    });
+    removed_ += removed;
+  }
+
  private:
+  // Soil ghosts made through a free surface: rebuilt from their source by walking the planes
+  // that made them, as MirrorWalls does, with the free planes flipping the stress' sign
+  // (and leaving the velocity and the geostatic shift alone) instead of reflecting.
+  template <class M>
+  void free_surface_ghosts(M& m, index_t first) const {
+    const index_t owned = m.soil.owned_size();
+    const Vec<Dim, T> g = m.params.gravity;
+    const T g2 = g.squaredNorm();
+    Mat3<T> gg = Mat3<T>::Zero();
+    if (g2 > T(0)) gg.template topLeftCorner<Dim, Dim>() = g * g.transpose() / g2;
+    const T rho_f0 = m.water_eos.reference_density();
+    const bool saturated = m.water.owned_size() > 0;
+    const auto& walls = soil_.planes();
+    for (index_t gh = first; gh < m.soil.size(); ++gh) {
+      const unsigned bits = m.soil_halo.planes[gh - owned];
+      if (!(bits & free_)) continue;
+      const index_t src = m.soil_halo.source[gh - owned];
+      Vec<Dim, T> x = m.soil.template get<field::Position>(src);
+      Vec<Dim, T> v = m.soil.template get<field::Velocity>(src);
+      Mat<Dim, T> r = Mat<Dim, T>::Identity();
+      Vec<Dim, T> shift = Vec<Dim, T>::Zero();
+      T sign = T(1);
+      for (std::size_t k = 0; k < walls.size(); ++k) {
+        if (!(bits & (1u << k))) continue;
+        const auto& pl = walls[k];
+        const T d = (x - pl.point).dot(pl.normal);
+        x -= T(2) * d * pl.normal;
+        if (free_ & (1u << k)) {
+          sign = -sign;
+          continue;
+        }
+        r = (Mat<Dim, T>::Identity() - T(2) * pl.normal * pl.normal.transpose()) * r;
+        shift -= T(2) * d * pl.normal;
+        Vec<Dim, T> rel = v - pl.velocity;
+        if (soil_.slip() == Slip::free) {
+          rel -= T(2) * rel.dot(pl.normal) * pl.normal;
+        } else {
+          rel = -rel;
+        }
+        v = pl.velocity + rel;
+      }
+      Mat3<T> r3 = Mat3<T>::Identity();
+      r3.template topLeftCorner<Dim, Dim>() = r;
+      const T rho = m.soil.template get<field::Density>(src);
+      const T n = m.soil.template get<field::Porosity>(src);
+      const T buoyant = saturated ? rho - (T(1) - n) * rho_f0 : rho;
+      m.soil.template get<field::Velocity>(gh) = v;
+      m.soil.template get<field::EffectiveStress>(gh) =
+          sign * (r3 * m.soil.template get<field::EffectiveStress>(src) * r3.transpose() - buoyant * g.dot(shift) * gg);
+      // The halo map keeps the full reflection: it carries geometric fields (kernel corrections).
+    }
+  }
+
   void check_pressure(std::size_t k, T p) const {
     const auto& pl = planes_[k];
     if (p != T(0) && (!pl.plane.permeable || !pl.water || pl.soil)) {
@@ -112,6 +226,9 @@ class PhaseWalls {
   MirrorWalls<Dim, T> soil_;
   MirrorWalls<Dim, T> water_;
   unsigned permeable_ = 0;
+  unsigned free_ = 0;
+  T removal_ = T(0);
+  T removed_ = T(0);
 };
 
 /// PhaseWalls with rigid plates (contact, servo, drainage) as further mirror planes, as GhostBox

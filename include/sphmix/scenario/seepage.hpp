@@ -3,12 +3,12 @@
 /// Darcy seepage and heave (physics.md §4, "Darcy column"): a saturated column of height H
 /// under gravity between smooth walls. Its top y = H is the water table, a drained surface
 /// (p = 0) through which water leaves while the skeleton's surface is free; its base y = 0 is
-/// a reservoir: a plane permeable to water held at the pressure
+/// a reservoir at the pressure
 ///   p_b(t) = p_hydrostatic(H) + γ_w i(t) H,
-/// i.e. an excess head i H over the water table, while the skeleton rests on a rigid contact
-/// plate there (which pushes the soil only, so its measured stress is the effective stress
-/// the skeleton puts on its base). The gradient i(t) ramps from 0 to its target over
-/// `ramp_time` and is then held.
+/// i.e. an excess head i H over the water table, fed through an InflowBuffer (owned reservoir
+/// water behind the plane, which enters the column as it flows), while the skeleton rests on a
+/// rigid contact plate there (a mirror plane for the soil only, whose measured stress is the
+/// effective stress the skeleton puts on its base).
 ///
 /// Steady state, upward flow: p = p_hydrostatic + γ_w i (H − y), linear; the relative flux
 /// q = n(v_f − v_s) = k i; the seepage force γ_w i per unit volume lifts the skeleton, whose
@@ -16,7 +16,19 @@
 /// the critical gradient i_c = γ′/γ_w = (1 − n)(ρ̃_s − ρ̃_f)/ρ̃_f that vanishes: beyond it the
 /// column heaves (lifts off its base and rises), below it it only swells elastically, by
 /// γ_w i H²/(2M) at the top.
+///
+/// run_seepage: i ramps from 0 to its target over `ramp_time` and is held; the steady flux,
+/// base stress and pressure profile are measured at the end. run_heave: i ramps to a fraction
+/// of i_c, is held until the flow is steady, then rises slowly past i_c; the onset of heave is
+/// the gradient at which the base stops carrying the skeleton and it lifts off.
+///
+/// SeepageForcing::body_force is a different, clearly separate check (the fallback of the
+/// issue): a column periodic in y with no head difference, whose water is driven by a uniform
+/// body force γ_w i/ρ̃_f per unit mass (no gravity), with the skeleton held. Darcy's law then
+/// gives q = k i exactly and tests the drag alone, not the inflow boundary.
 
+#include <sphmix/boundary/inflow_buffer.hpp>
+#include <sphmix/boundary/periodic.hpp>
 #include <sphmix/boundary/plate.hpp>
 #include <sphmix/scenario/phase_walls.hpp>
 #include <sphmix/scenario/verification_setup.hpp>
@@ -35,12 +47,15 @@ namespace sphmix {
 
 /// A rigid plate standing where a PhaseWalls plane mirrors the soil: contact as Plate does,
 /// and the force of that plane's ghosts (bit `bit`) counted in its measured stress, as GhostBox
-/// does for its own plates.
+/// does for its own plates. With `keeps_water` the plate's outflow removal is skipped (the
+/// water behind it is an inflow buffer's reservoir, not outflow); its penetration record then
+/// is not kept either.
 template <int Dim>
 struct GhostPlate {
   static constexpr const char* name = "ghost plate";
   Plate<Dim> plate;
   unsigned bit = 0;
+  bool keeps_water = false;
   template <class M>
   void after_evaluate(M& m) {
     plate.measure_ghost_force(m, bit);
@@ -55,7 +70,7 @@ struct GhostPlate {
   }
   template <class M>
   void after_step(M& m, double dt) {
-    plate.after_step(m, dt);
+    if (!keeps_water) plate.after_step(m, dt);
   }
 };
 
@@ -88,10 +103,13 @@ struct SeepageResult {
   double i_c = 0;              ///< critical gradient
   double flux = 0;             ///< mean q = n(v̄_f − v̄_s) over the middle half, last average_over [m/s]
   double flux_ref = 0;         ///< k i
+  double inflow = 0;           ///< mean volume flux of reservoir water into the column, last average_over [m/s]
+  double outflow = 0;          ///< the same out through the water table (removed water) [m/s]
   double base_stress = 0;      ///< mean measured base effective stress, last average_over [Pa]
   double base_stress_ref = 0;  ///< (γ′ − γ_w i) H, or 0 past i_c
   double profile_error = 0;    ///< max |p − p_ref| over the water rows / (γ_w i H), at the end
   double linearity_error = 0;  ///< max deviation of p_excess from its own least-squares line / (γ_w i H)
+  double profile_slope = 0;    ///< slope of that line / (−γ_w i) (1 for the reference)
   double lift = 0;             ///< rise of the bottom soil row at the end [m]
   double lift_rate = 0;        ///< its rate over the last average_over [m/s]
   double swell_ref = 0;        ///< elastic rise of the top at steady state, γ_w i H²/(2M) [m]
@@ -110,97 +128,184 @@ struct SeepageResult {
   [[nodiscard]] bool heaved() const { return lift > 10 * swell_ref && lift_rate > 0; }
 };
 
+namespace detail {
+
+/// The seepage column: mixture, walls, inflow buffer and base plate, stepped under a gradient
+/// history i(t). `observe(m, i)` runs after every step.
+template <class Integrator>
+class SeepageColumn {
+ public:
+  SeepageColumn(const ConsolidationScenario& scenario, bool hold)
+      : s_(checked(scenario)),
+        m_(make_saturated_box<2>(s_, Vec<2, double>(0, 0), Vec<2, double>(s_.geometry.width, s_.geometry.height))),
+        k_(mixture_constants(s_, s_.numerics.gravity)),
+        step_(make_step(s_)) {
+    set_geostatic_state(m_, s_.geometry.height, k_.k0());
+    m_.soil_held = hold;
+    p_hydro_base_ = hydrostatic_pressure(m_, s_.geometry.height);
+    buffer().set_pressure(p_hydro_base_);
+    buffer().fill(m_);
+    outflow().fill(m_);
+    choice_ = step_.time_step(m_);
+  }
+
+  using V = Vec<2, double>;
+  using B = Boundaries<InflowBuffer<2>, InflowBuffer<2>, PhaseWalls<2>, GhostPlate<2>>;
+  using Step = PaperStepPlus<B, Integrator>;
+
+  [[nodiscard]] StandardMixture<2>& mixture() { return m_; }
+  [[nodiscard]] const MixtureConstants& constants() const { return k_; }
+  [[nodiscard]] const ConsolidationScenario& scenario() const { return s_; }
+  [[nodiscard]] const TimeStepChoice& time_step() const { return choice_; }
+  [[nodiscard]] Step& step() { return step_; }
+  [[nodiscard]] InflowBuffer<2>& buffer() { return std::get<0>(step_.boundaries().handlers); }
+  [[nodiscard]] InflowBuffer<2>& outflow() { return std::get<1>(step_.boundaries().handlers); }
+  [[nodiscard]] PhaseWalls<2>& walls() { return std::get<2>(step_.boundaries().handlers); }
+  [[nodiscard]] const Plate<2>& plate() { return std::get<3>(step_.boundaries().handlers).plate; }
+
+  /// Advances to `end` with the reservoir pressure of gradient i(t) at each step's middle.
+  template <class F, class Obs>
+  void run(double end, F&& gradient_at, Obs&& observe) {
+    const double dt = choice_.dt;
+    const double eps = 1e-9 * dt;
+    const double h = s_.geometry.height;
+    while (m_.time < end - eps) {
+      const double i_now = gradient_at(m_.time + 0.5 * dt);
+      buffer().set_pressure(p_hydro_base_ + k_.gamma_w * i_now * h);
+      step_.step(m_, std::min(dt, end - m_.time));
+      ++steps_;
+      observe(m_, i_now);
+    }
+  }
+  [[nodiscard]] long steps() const { return steps_; }
+
+  /// q = n(v̄_f − v̄_s) over the water and soil currently in [lo, hi) (the water set changes
+  /// as water enters and leaves, so the layer is selected afresh).
+  [[nodiscard]] double flux(double lo, double hi) const {
+    double vf = 0, vs = 0, n = 0;
+    std::size_t nw = 0, ns = 0;
+    const auto& xw = m_.water.get<field::Position>();
+    const auto& xs = m_.soil.get<field::Position>();
+    for (index_t a = 0; a < m_.water.owned_size(); ++a) {
+      if (xw[a][1] < lo || xw[a][1] >= hi) continue;
+      vf += m_.water.get<field::Velocity>(a)[1];
+      n += m_.water.get<field::Porosity>(a);
+      ++nw;
+    }
+    for (index_t i = 0; i < m_.soil.owned_size(); ++i) {
+      if (xs[i][1] < lo || xs[i][1] >= hi) continue;
+      vs += m_.soil.get<field::Velocity>(i)[1];
+      ++ns;
+    }
+    if (nw == 0 || ns == 0) return 0;
+    return n / double(nw) * (vf / double(nw) - vs / double(ns));
+  }
+
+ private:
+  static ConsolidationScenario checked(ConsolidationScenario s) {
+    if (!(s.numerics.gravity > 0)) throw ScenarioError("seepage: numerics.gravity must be > 0", "numerics.gravity");
+    validate(s);
+    return s;
+  }
+  static Step make_step(const ConsolidationScenario& s) {
+    const double w = s.geometry.width, h = s.geometry.height, dd = s.geometry.spacing;
+    const std::vector<PhasePlane<2>> planes{
+        {{V(0, 0), V(1, 0)}, true, true},
+        {{V(w, 0), V(-1, 0)}, true, true},
+        // The skeleton's drained free surface (index 2); the water there is the outflow buffer's.
+        {{V(0, h), V(0, -1), V::Zero(), true}, true, false, 0.0, true},
+        // The base for the skeleton only (index 3): the water below it is the buffer's.
+        {{V(0, 0), V(0, 1)}, true, false}};
+    Plate<2>::Options base;
+    base.point = V(0, 0);
+    base.normal = V(0, 1);
+    base.area = w;
+    base.contact_distance = 0.5 * dd;
+    base.porous = true;  // a screen: it holds the skeleton, the water is the reservoir's
+    base.servo = false;
+    InflowBuffer<2>::Options in;
+    in.point = V(0, 0);
+    in.normal = V(0, 1);
+    in.spacing = dd;
+    InflowBuffer<2>::Options out = in;  // the water table: an open boundary at p = 0
+    out.point = V(0, h);
+    out.normal = V(0, -1);
+    return make_paper_step<Integrator>(
+        B(InflowBuffer<2>(in), InflowBuffer<2>(out), PhaseWalls<2>(planes, Slip::free),
+          GhostPlate<2>{Plate<2>(base), 1u << 3, true}),
+        s);
+  }
+
+  ConsolidationScenario s_;
+  StandardMixture<2> m_;
+  MixtureConstants k_;
+  Step step_;
+  TimeStepChoice choice_;
+  double p_hydro_base_ = 0;
+  long steps_ = 0;
+};
+
+}  // namespace detail
+
 template <class Integrator = Midpoint>
 SeepageResult run_seepage(const SeepageCase& c, const std::function<void(double)>& progress = {}) {
-  ConsolidationScenario s = c.base;
-  if (!(s.numerics.gravity > 0)) throw ScenarioError("seepage: numerics.gravity must be > 0", "numerics.gravity");
-  validate(s);
-  const double w = s.geometry.width, h = s.geometry.height, dd = s.geometry.spacing;
-  auto m = make_saturated_box<2>(s, Vec<2, double>(0, 0), Vec<2, double>(w, h));
-  const MixtureConstants k = mixture_constants(s, s.numerics.gravity);
-  set_geostatic_state(m, h, k.k0());
-  m.soil_held = c.hold_skeleton;
+  detail::SeepageColumn<Integrator> col(c.base, c.hold_skeleton);
+  StandardMixture<2>& m = col.mixture();
+  const MixtureConstants& k = col.constants();
+  const ConsolidationScenario& s = col.scenario();
+  const double h = s.geometry.height, dd = s.geometry.spacing, w = s.geometry.width;
 
   SeepageResult r;
   r.constants = k;
   r.i_c = k.critical_gradient();
   r.gradient = c.relative ? c.gradient * r.i_c : c.gradient;
   const double i_target = r.gradient;
-  const double p_hydro_base = hydrostatic_pressure(m, h);
+  r.dt = col.time_step().dt;
+  r.binding = col.time_step().binding;
   auto gradient_at = [&](double t) { return c.ramp_time > 0 ? i_target * std::min(1.0, t / c.ramp_time) : i_target; };
 
-  using V = Vec<2, double>;
-  const std::vector<PhasePlane<2>> planes{
-      {{V(0, 0), V(1, 0)}, true, true},
-      {{V(w, 0), V(-1, 0)}, true, true},
-      {{V(0, 0), V(0, 1), V::Zero(), true}, false, true, p_hydro_base},  // reservoir (index 2)
-      {{V(0, h), V(0, -1), V::Zero(), true}, false, true},               // water table (index 3)
-      // The base for the skeleton, a separate plane so that its ghosts' pore pressure is
-      // extrapolated hydrostatically, not through p = 0 (index 4).
-      {{V(0, 0), V(0, 1)}, true, false}};
-  Plate<2>::Options base;
-  base.point = V(0, 0);
-  base.normal = V(0, 1);
-  base.area = w;
-  base.contact_distance = 0.5 * dd;
-  base.porous = true;  // a screen: it holds the skeleton, the water is the reservoir's
-  base.servo = false;
-  using B = Boundaries<PhaseWalls<2>, GhostPlate<2>>;
-  auto step =
-      make_paper_step<Integrator>(B(PhaseWalls<2>(planes, Slip::free), GhostPlate<2>{Plate<2>(base), 1u << 4}), s);
-  PhaseWalls<2>& walls = std::get<0>(step.boundaries().handlers);
-  const Plate<2>& plate = std::get<1>(step.boundaries().handlers).plate;
-
-  const TimeStepChoice choice = step.time_step(m);
-  r.dt = choice.dt;
-  r.binding = choice.binding;
   const std::vector<index_t> bottom = particles_in_layer<2>(m.soil, 0.0, dd);
   const std::vector<index_t> top = top_soil_row(m);
-  const std::vector<index_t> middle_soil = particles_in_layer<2>(m.soil, 0.25 * h, 0.75 * h);
-  const std::vector<index_t> middle_water = particles_in_layer<2>(m.water, 0.25 * h, 0.75 * h);
   const double y_bottom0 = mean_coordinate(m.soil, bottom, 1);
   const double y_top0 = mean_coordinate(m.soil, top, 1);
-  auto flux = [&] {
-    double vf = 0, vs = 0, n = 0;
-    for (index_t a : middle_water) {
-      vf += m.water.get<field::Velocity>(a)[1];
-      n += m.water.get<field::Porosity>(a);
-    }
-    for (index_t i : middle_soil) vs += m.soil.get<field::Velocity>(i)[1];
-    const double nw = double(middle_water.size());
-    return n / nw * (vf / nw - vs / double(middle_soil.size()));
-  };
-
   const double sample_dt = c.end_time / c.samples;
+  const double avg_from = c.end_time - c.average_over;
+  const double rho0 = m.water_eos.reference_density();
   double next_sample = 0;
   double sum_q = 0, sum_base = 0, count = 0;
   double lift_start = std::numeric_limits<double>::quiet_NaN();
-  const double avg_from = c.end_time - c.average_over;
-  const auto start = std::chrono::steady_clock::now();
+  double created0 = 0, removed0 = 0, t0 = 0;
   const double eps = 1e-9 * r.dt;
-  while (m.time < c.end_time - eps) {
-    const double i_now = gradient_at(m.time + 0.5 * r.dt);
-    walls.set_pressure(2, p_hydro_base + k.gamma_w * i_now * h);
-    step.step(m, std::min(r.dt, c.end_time - m.time));
-    ++r.steps;
-    const double lift = mean_coordinate(m.soil, bottom, 1) - y_bottom0;
-    if (!std::isfinite(lift)) throw std::runtime_error("seepage: the run blew up at t = " + std::to_string(m.time));
-    if (m.time >= avg_from - eps) {
-      if (std::isnan(lift_start)) lift_start = lift;
-      sum_q += flux();
-      sum_base += plate.measured_stress();
+  const auto start = std::chrono::steady_clock::now();
+  col.run(c.end_time, gradient_at, [&](auto& mm, double i_now) {
+    const double lift = mean_coordinate(mm.soil, bottom, 1) - y_bottom0;
+    if (!std::isfinite(lift)) throw std::runtime_error("seepage: the run blew up at t = " + std::to_string(mm.time));
+    if (mm.time >= avg_from - eps) {
+      if (std::isnan(lift_start)) {
+        lift_start = lift;
+        created0 = col.buffer().created_mass();
+        removed0 = col.outflow().removed_mass();
+        t0 = mm.time;
+      }
+      sum_q += col.flux(0.25 * h, 0.75 * h);
+      sum_base += col.plate().measured_stress();
       count += 1;
     }
-    if (m.time >= next_sample - eps) {
-      r.history.push_back(
-          {m.time, i_now, flux(), plate.measured_stress(), lift, mean_coordinate(m.soil, top, 1) - y_top0});
+    if (mm.time >= next_sample - eps) {
+      r.history.push_back({mm.time, i_now, col.flux(0.25 * h, 0.75 * h), col.plate().measured_stress(), lift,
+                           mean_coordinate(mm.soil, top, 1) - y_top0});
       next_sample += sample_dt;
-      if (progress) progress(m.time / c.end_time);
+      if (progress) progress(mm.time / c.end_time);
     }
-  }
+  });
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.steps = col.steps();
   r.flux = sum_q / count;
   r.base_stress = sum_base / count;
+  // Water volume entering and leaving per unit area and time (at the reference density).
+  const double span = m.time - t0;
+  r.inflow = (col.buffer().created_mass() - created0) / (rho0 * w * span);
+  r.outflow = (col.outflow().removed_mass() - removed0) / (rho0 * w * span);
   r.flux_ref = s.soil.conductivity * i_target;
   r.base_stress_ref = std::max(0.0, (k.gamma_buoyant - k.gamma_w * i_target) * h);
   r.lift = mean_coordinate(m.soil, bottom, 1) - y_bottom0;
@@ -209,7 +314,7 @@ SeepageResult run_seepage(const SeepageCase& c, const std::function<void(double)
   r.swell_ref = k.gamma_w * i_target * h * h / (2 * k.M);
 
   // Pressure profile: mean over each water row (current positions), against the linear profile.
-  step.evaluate(m);
+  col.step().evaluate(m);
   const long rows = std::lround(h / dd);
   const double scale = k.gamma_w * i_target * h;
   std::vector<double> ys, pe;
@@ -239,6 +344,7 @@ SeepageResult run_seepage(const SeepageCase& c, const std::function<void(double)
     }
     const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
     const double icpt = (sy - slope * sx) / n;
+    r.profile_slope = slope / (-k.gamma_w * i_target);
     for (std::size_t j = 0; j < ys.size(); ++j)
       r.linearity_error = std::max(r.linearity_error, std::abs(pe[j] - (icpt + slope * ys[j])) / scale);
   }

@@ -103,8 +103,8 @@ struct SeepageResult {
   double i_c = 0;              ///< critical gradient
   double flux = 0;             ///< mean q = n(v̄_f − v̄_s) over the middle half, last average_over [m/s]
   double flux_ref = 0;         ///< k i
-  double inflow = 0;           ///< mean volume flux of reservoir water into the column, last average_over [m/s]
-  double outflow = 0;          ///< the same out through the water table (removed water) [m/s]
+  double inflow = 0;           ///< mean n v of the inflow buffer (flux entering the column), last average_over [m/s]
+  double outflow = 0;          ///< the same for the outflow buffer at the water table [m/s]
   double base_stress = 0;      ///< mean measured base effective stress, last average_over [Pa]
   double base_stress_ref = 0;  ///< (γ′ − γ_w i) H, or 0 past i_c
   double profile_error = 0;    ///< max |p − p_ref| over the water rows / (γ_w i H), at the end
@@ -253,7 +253,7 @@ SeepageResult run_seepage(const SeepageCase& c, const std::function<void(double)
   StandardMixture<2>& m = col.mixture();
   const MixtureConstants& k = col.constants();
   const ConsolidationScenario& s = col.scenario();
-  const double h = s.geometry.height, dd = s.geometry.spacing, w = s.geometry.width;
+  const double h = s.geometry.height, dd = s.geometry.spacing;
 
   SeepageResult r;
   r.constants = k;
@@ -270,23 +270,20 @@ SeepageResult run_seepage(const SeepageCase& c, const std::function<void(double)
   const double y_top0 = mean_coordinate(m.soil, top, 1);
   const double sample_dt = c.end_time / c.samples;
   const double avg_from = c.end_time - c.average_over;
-  const double rho0 = m.water_eos.reference_density();
   double next_sample = 0;
   double sum_q = 0, sum_base = 0, count = 0;
   double lift_start = std::numeric_limits<double>::quiet_NaN();
-  double created0 = 0, removed0 = 0, t0 = 0;
+  double sum_in = 0, sum_out = 0;
   const double eps = 1e-9 * r.dt;
   const auto start = std::chrono::steady_clock::now();
   col.run(c.end_time, gradient_at, [&](auto& mm, double i_now) {
     const double lift = mean_coordinate(mm.soil, bottom, 1) - y_bottom0;
     if (!std::isfinite(lift)) throw std::runtime_error("seepage: the run blew up at t = " + std::to_string(mm.time));
     if (mm.time >= avg_from - eps) {
-      if (std::isnan(lift_start)) {
-        lift_start = lift;
-        created0 = col.buffer().created_mass();
-        removed0 = col.outflow().removed_mass();
-        t0 = mm.time;
-      }
+      if (std::isnan(lift_start)) lift_start = lift;
+      // Volume flux across the open planes: porosity × the buffers' normal velocity.
+      sum_in += k.n * col.buffer().velocity();
+      sum_out -= k.n * col.outflow().velocity();
       sum_q += col.flux(0.25 * h, 0.75 * h);
       sum_base += col.plate().measured_stress();
       count += 1;
@@ -302,10 +299,8 @@ SeepageResult run_seepage(const SeepageCase& c, const std::function<void(double)
   r.steps = col.steps();
   r.flux = sum_q / count;
   r.base_stress = sum_base / count;
-  // Water volume entering and leaving per unit area and time (at the reference density).
-  const double span = m.time - t0;
-  r.inflow = (col.buffer().created_mass() - created0) / (rho0 * w * span);
-  r.outflow = (col.outflow().removed_mass() - removed0) / (rho0 * w * span);
+  r.inflow = sum_in / count;
+  r.outflow = sum_out / count;
   r.flux_ref = s.soil.conductivity * i_target;
   r.base_stress_ref = std::max(0.0, (k.gamma_buoyant - k.gamma_w * i_target) * h);
   r.lift = mean_coordinate(m.soil, bottom, 1) - y_bottom0;
@@ -348,6 +343,164 @@ SeepageResult run_seepage(const SeepageCase& c, const std::function<void(double)
     for (std::size_t j = 0; j < ys.size(); ++j)
       r.linearity_error = std::max(r.linearity_error, std::abs(pe[j] - (icpt + slope * ys[j])) / scale);
   }
+  return r;
+}
+
+// ---- heave ----------------------------------------------------------------------------
+
+struct HeaveCase {
+  ConsolidationScenario base = SeepageCase{}.base;
+  double start = 0.85;        ///< the sweep starts at this multiple of i_c
+  double stop = 1.15;         ///< and ends at this one
+  double ramp_time = 0.1;     ///< 0 → start · i_c over this [s]
+  double settle_time = 0.15;  ///< then held for this long, to steady flow [s]
+  double sweep_time = 1.0;    ///< start → stop over this [s]
+  /// Lift-off: the bottom soil row has risen by this fraction of the spacing.
+  double lift_fraction = 0.01;
+  int samples = 400;
+};
+
+struct HeaveSample {
+  double time, gradient, base_stress, lift, flux;
+};
+
+struct HeaveResult {
+  double i_c = 0;
+  double onset_lift = std::numeric_limits<double>::quiet_NaN();    ///< i at lift-off (bottom row risen by lift_fraction Δd)
+  double onset_stress = std::numeric_limits<double>::quiet_NaN();  ///< i at which the base stress (mean over 0.02 s) reaches 0
+  double base_stress_start = 0;  ///< base stress at the start of the sweep [Pa]
+  double base_stress_start_ref = 0;  ///< (γ′ − γ_w i) H there
+  std::vector<HeaveSample> history;
+  double wall_seconds = 0;
+  double dt = 0;
+  long steps = 0;
+};
+
+/// Raises the gradient slowly past i_c and records when the skeleton lifts off its base.
+template <class Integrator = Midpoint>
+HeaveResult run_heave(const HeaveCase& c, const std::function<void(double)>& progress = {}) {
+  if (!(c.start > 0 && c.stop > c.start && c.sweep_time > 0 && c.lift_fraction > 0))
+    throw ScenarioError("heave: need 0 < start < stop, sweep_time > 0 and lift_fraction > 0", "heave");
+  detail::SeepageColumn<Integrator> col(c.base, false);
+  StandardMixture<2>& m = col.mixture();
+  const MixtureConstants& k = col.constants();
+  const double h = c.base.geometry.height, dd = c.base.geometry.spacing;
+  HeaveResult r;
+  r.i_c = k.critical_gradient();
+  r.dt = col.time_step().dt;
+  const double i0 = c.start * r.i_c, i1 = c.stop * r.i_c;
+  const double t_sweep = c.ramp_time + c.settle_time;
+  const double end = t_sweep + c.sweep_time;
+  auto gradient_at = [&](double t) {
+    if (t < c.ramp_time) return i0 * t / c.ramp_time;
+    if (t < t_sweep) return i0;
+    return i0 + (i1 - i0) * std::min(1.0, (t - t_sweep) / c.sweep_time);
+  };
+  const std::vector<index_t> bottom = particles_in_layer<2>(m.soil, 0.0, dd);
+  const double y0 = mean_coordinate(m.soil, bottom, 1);
+  // Running mean of the base stress over the last 0.02 s (the contact stress is noisy per step).
+  const long window = std::max(1L, std::lround(0.02 / r.dt));
+  std::vector<double> recent;
+  double sum = 0;
+  double next_sample = 0;
+  const double sample_dt = end / c.samples;
+  const auto started = std::chrono::steady_clock::now();
+  bool at_start = false;
+  col.run(end, gradient_at, [&](auto& mm, double i_now) {
+    const double stress = col.plate().measured_stress();
+    recent.push_back(stress);
+    sum += stress;
+    if (long(recent.size()) > window) {
+      sum -= recent[recent.size() - std::size_t(window) - 1];
+    }
+    const double mean = sum / double(std::min<long>(window, long(recent.size())));
+    const double lift = mean_coordinate(mm.soil, bottom, 1) - y0;
+    if (!std::isfinite(lift)) throw std::runtime_error("heave: the run blew up at t = " + std::to_string(mm.time));
+    if (!at_start && mm.time >= t_sweep) {
+      at_start = true;
+      r.base_stress_start = mean;
+      r.base_stress_start_ref = (k.gamma_buoyant - k.gamma_w * i0) * h;
+    }
+    if (mm.time >= t_sweep) {
+      if (std::isnan(r.onset_stress) && mean <= 0) r.onset_stress = i_now;
+      if (std::isnan(r.onset_lift) && lift > c.lift_fraction * dd) r.onset_lift = i_now;
+    }
+    if (mm.time >= next_sample - 1e-9 * r.dt) {
+      r.history.push_back({mm.time, i_now, mean, lift, col.flux(0.25 * h, 0.75 * h)});
+      next_sample += sample_dt;
+      if (progress) progress(mm.time / end);
+    }
+  });
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  r.steps = col.steps();
+  return r;
+}
+
+// ---- fallback: Darcy flux under a body force (periodic, no head difference) --------------
+
+namespace terms {
+/// A uniform body force per unit mass on the water only (e.g. g i along +y: the force a
+/// hydraulic gradient i exerts, without the pressure field that carries it).
+struct WaterBodyForce {
+  static constexpr const char* name = "water body force";
+  Vec<2, double> acceleration = Vec<2, double>::Zero();
+  template <class M>
+  void accumulate(M& m) const {
+    for (index_t a = 0; a < m.water.owned_size(); ++a) m.water_acc[a] += acceleration;
+  }
+};
+}  // namespace terms
+
+struct BodyForceDarcyCase {
+  ConsolidationScenario base = [] {
+    ConsolidationScenario s;
+    s.geometry.width = 0.2;
+    s.geometry.height = 0.2;
+    s.geometry.spacing = 0.05;
+    s.numerics.gravity = 0;
+    return s;
+  }();
+  double gradient = 0.5;   ///< equivalent hydraulic gradient i: body force g i on the water
+  double end_time = 0.1;   ///< [s]
+};
+
+struct BodyForceDarcyResult {
+  double flux = 0, flux_ref = 0;  ///< q = n(v̄_f − v̄_s) at the end and k i [m/s]
+  double relaxation = 0;          ///< 1/β of the drag [s]
+  long steps = 0;
+};
+
+/// FALLBACK CHECK, not the head-difference test: a doubly periodic saturated box with a held
+/// skeleton, no gravity and no pressure gradient, its water pushed by the body force g i per
+/// unit mass (n ρ̃_f g i per unit volume, what −n∇p is in a column with gradient i). Darcy's
+/// law (drag n²γ_w w/k) then gives q = n w = k i exactly in the steady state.
+template <class Integrator = Midpoint>
+BodyForceDarcyResult run_body_force_darcy(const BodyForceDarcyCase& c) {
+  ConsolidationScenario s = c.base;
+  validate(s);
+  const double w = s.geometry.width, h = s.geometry.height;
+  auto m = make_saturated_box<2>(s, Vec<2, double>(0, 0), Vec<2, double>(w, h));
+  m.soil_held = true;
+  terms::WaterBodyForce force;
+  force.acceleration = Vec<2, double>(0, m.params.gravity_for_darcy * c.gradient);
+  using B = Boundaries<PeriodicBox<2>>;
+  auto step = make_paper_step<Integrator>(
+      B(PeriodicBox<2>(Vec<2, double>(0, 0), Vec<2, double>(w, h), {true, true})), s, force);
+  const double dt = step.time_step(m).dt;
+  BodyForceDarcyResult r;
+  while (m.time < c.end_time - 1e-9 * dt) {
+    step.step(m, std::min(dt, c.end_time - m.time));
+    ++r.steps;
+  }
+  double vf = 0, n = 0;
+  for (index_t a = 0; a < m.water.owned_size(); ++a) {
+    vf += m.water.get<field::Velocity>(a)[1];
+    n += m.water.get<field::Porosity>(a);
+  }
+  const double nw = double(m.water.owned_size());
+  r.flux = n / nw * vf / nw;  // the skeleton is held: v_s = 0
+  r.flux_ref = s.soil.conductivity * c.gradient;
+  r.relaxation = s.soil.conductivity / (s.soil.porosity * m.params.gravity_for_darcy);
   return r;
 }
 

@@ -5,7 +5,7 @@
 //
 //   verification step-load [--spacing 0.25] [--periods 10] [--integrator verlet] -o DIR
 //   verification geostatic [--spacing 0.25] [--consolidation-time 5] -o DIR
-//   verification seepage   [--gradient 0.5] [--relative] [--hold-skeleton] -o DIR
+//   verification seepage   [--gradient 0.5] [--relative] [--hold-skeleton] [--heave] [--body-force] -o DIR
 //   verification oedometer-3d [--spacing 0.5] [--width 2] [--end-time 10] -o DIR
 //   verification mandel    [--spacing 0.125] [--half-width 5] [--end-time 6] [--undrained-start] -o DIR
 //
@@ -196,17 +196,56 @@ int geostatic(const Common& c, const GeostaticOptions& o) {
 struct SeepageOptions {
   double gradient = 0.5;
   bool relative = false;
-  double end_time = 0.4;
+  double end_time = 0.3;
   bool hold = false;
+  bool heave = false;
+  bool body_force = false;
 };
 
+// The seepage cases keep their own geometry and gravity; soil, water and CFL come from --materials.
+void seepage_materials(const Common& c, ConsolidationScenario& base) {
+  const ConsolidationScenario s = materials(c);
+  base.soil = s.soil;
+  base.water = s.water;
+  base.numerics.cfl = s.numerics.cfl;
+  if (c.spacing > 0) base.geometry.spacing = c.spacing;
+}
+
+int heave(const Common& c, const SeepageOptions&) {
+  HeaveCase hc;
+  seepage_materials(c, hc.base);
+  const fs::path out = c.output;
+  fs::create_directories(out);
+  const HeaveResult r = run_heave(hc, progress_line);
+  CsvWriter hist(out / "heave.csv", {"time_s", "gradient", "base_stress_pa", "lift_m", "flux_m_s"});
+  for (const auto& x : r.history) hist.add_row({x.time, x.gradient, x.base_stress, x.lift, x.flux});
+  hist.write();
+  std::printf("heave: i_c = %.4f; base stress reaches 0 at i = %.4f (%+.2f %% of i_c), lift-off (0.01 dd) at i = %.4f "
+              "(%+.2f %%); base stress at the sweep start %.1f Pa vs %.1f Pa\n",
+              r.i_c, r.onset_stress, 100 * (r.onset_stress / r.i_c - 1), r.onset_lift, 100 * (r.onset_lift / r.i_c - 1),
+              r.base_stress_start, r.base_stress_start_ref);
+  if (c.check && !(std::abs(r.onset_stress / r.i_c - 1) <= 0.05)) return kRunFailed;
+  return 0;
+}
+
+// Fallback check, not the head-difference test: body-force-driven flux in a periodic box.
+int body_force_darcy(const Common& c, const SeepageOptions& o) {
+  BodyForceDarcyCase bc;
+  seepage_materials(c, bc.base);
+  bc.gradient = o.gradient;
+  const BodyForceDarcyResult r = run_body_force_darcy(bc);
+  std::printf("FALLBACK (body force g i on the water, periodic box, held skeleton; not the head-difference test): "
+              "q = %.5e m/s vs k i = %.5e (%+.3f %%)\n",
+              r.flux, r.flux_ref, 100 * (r.flux / r.flux_ref - 1));
+  if (c.check && std::abs(r.flux / r.flux_ref - 1) > 0.02) return kRunFailed;
+  return 0;
+}
+
 int seepage(const Common& c, const SeepageOptions& o) {
+  if (o.heave) return heave(c, o);
+  if (o.body_force) return body_force_darcy(c, o);
   SeepageCase sc;
-  ConsolidationScenario s = materials(c);
-  sc.base.soil = s.soil;
-  sc.base.water = s.water;
-  sc.base.numerics.cfl = s.numerics.cfl;
-  if (c.spacing > 0) sc.base.geometry.spacing = c.spacing;
+  seepage_materials(c, sc.base);
   sc.gradient = o.gradient;
   sc.relative = o.relative;
   sc.end_time = o.end_time;
@@ -222,9 +261,11 @@ int seepage(const Common& c, const SeepageOptions& o) {
   prof.write();
   std::printf(
       "seepage: i = %g (i_c = %g): q = %.5e m/s vs k i = %.5e (%+.2f %%); profile error %.2f %%, "
-      "linearity %.2f %%; base stress %.1f Pa vs %.1f Pa; lift %.3e m; heaved: %s\n",
+      "linearity %.2f %% (slope %.4f of gamma_w i); inflow %.5e, outflow %.5e m/s; base stress %.1f Pa vs %.1f Pa; "
+      "lift %.3e m; heaved: %s\n",
       r.gradient, r.i_c, r.flux, r.flux_ref, 100 * (r.flux / r.flux_ref - 1), 100 * r.profile_error,
-      100 * r.linearity_error, r.base_stress, r.base_stress_ref, r.lift, r.heaved() ? "yes" : "no");
+      100 * r.linearity_error, r.profile_slope, r.inflow, r.outflow, r.base_stress, r.base_stress_ref, r.lift,
+      r.heaved() ? "yes" : "no");
   if (c.check && std::abs(r.flux / r.flux_ref - 1) > 0.02) return kRunFailed;
   return 0;
 }
@@ -386,13 +427,16 @@ int main(int argc, char** argv) {
   gsub->add_option("--consolidation-time", geo.consolidation_time, "Stage 2 length [s]")->check(CLI::PositiveNumber);
   SeepageOptions sp;
   auto* seep = app.add_subcommand("seepage",
-                                  "Darcy seepage through a column with a head difference (see docs: "
-                                  "does not meet its bound yet)");
+                                  "Darcy seepage through a column with a head difference (inflow buffer); "
+                                  "--heave sweeps the gradient past i_c; --body-force runs the periodic fallback");
   common(seep);
   seep->add_option("--gradient", sp.gradient, "Hydraulic gradient i")->check(CLI::PositiveNumber);
   seep->add_flag("--relative", sp.relative, "The gradient is a multiple of i_c");
   seep->add_option("--end-time", sp.end_time, "Simulated time [s]")->check(CLI::PositiveNumber);
   seep->add_flag("--hold-skeleton", sp.hold, "Kinematically fixed skeleton");
+  seep->add_flag("--heave", sp.heave, "Sweep the gradient from 0.85 to 1.15 i_c and detect heave");
+  seep->add_flag("--body-force", sp.body_force,
+                 "Fallback check: periodic box, water driven by the body force g i (not a head difference)");
   OedometerOptions oe;
   auto* oed = app.add_subcommand("oedometer-3d",
                                  "The consolidation case in a 3-D column (free-slip walls, servo porous "

@@ -203,11 +203,12 @@ C* setup(benchmark::State& state, long nominal, double& bytes_per_particle) {
   static Cached<C> cache;
   if (cache.nominal != nominal) {
     // A set that cannot fit is reported, not attempted (a 3-D set of 10⁶ per phase needs
-    // about 20 GB): the estimate and what the machine has are in the error message.
+    // about 18 GB with 48-byte pairs): the estimate and what the machine has are in the error
+    // message. 90 %: the estimate's 1.5 kB of fields per particle is already generous.
     constexpr int D = C::Mixture::dim;
     const double need = estimated_bytes<D>(2.0 * static_cast<double>(nominal));
     const double have = available_bytes();
-    if (need > 0.8 * have) {
+    if (need > 0.9 * have) {
       char msg[200];
       std::snprintf(msg, sizeof msg, "needs about %.1f GB (%.0f bytes per particle), %.1f GB available", need * 1e-9,
                     need / (2.0 * static_cast<double>(nominal)), have * 1e-9);

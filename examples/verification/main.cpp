@@ -139,6 +139,7 @@ struct GeostaticOptions {
   double width = 2.0;
   double geostatic_time = 0.5;
   double consolidation_time = 5.0;
+  std::string pressure_form = "difference";
 };
 
 int geostatic(const Common& c, const GeostaticOptions& o) {
@@ -148,13 +149,16 @@ int geostatic(const Common& c, const GeostaticOptions& o) {
   gc.base.geometry.width = o.width;
   gc.geostatic_time = o.geostatic_time;
   gc.consolidation_time = o.consolidation_time;
+  gc.pressure_form =
+      o.pressure_form == "sum" ? terms::PressureGradientForm::sum : terms::PressureGradientForm::difference;
   gc.profile_times.clear();
   for (double t : {0.1, 0.5, 1.0, 2.0, 5.0, 10.0})
     if (t <= o.consolidation_time + 1e-9) gc.profile_times.push_back(t);
   const fs::path out = c.output;
   fs::create_directories(out);
-  std::printf("geostatic + two-stage: %g m x %g m, dd = %g m, stage 1 %g s, stage 2 %g s\n", o.width,
-              gc.base.geometry.height, gc.base.geometry.spacing, o.geostatic_time, o.consolidation_time);
+  std::printf("geostatic + two-stage: %g m x %g m, dd = %g m, stage 1 %g s, stage 2 %g s, %s-form pressure gradient\n",
+              o.width, gc.base.geometry.height, gc.base.geometry.spacing, o.geostatic_time, o.consolidation_time,
+              o.pressure_form.c_str());
   const GeostaticResult r = run_geostatic(gc, progress_line);
   CsvWriter csv(out / "profiles.csv", {"time_s", "depth_m", "p_excess_pa", "p_biot_pa"});
   for (const auto& p : r.profiles)
@@ -166,7 +170,7 @@ int geostatic(const Common& c, const GeostaticOptions& o) {
   std::ostringstream sum;
   sum << "stage1_p_error = " << r.p_error << "\nstage1_sigma_v_error = " << r.sv_error
       << "\nstage1_k0_error = " << r.k0_error << "\nstage1_p_drift = " << r.p_drift
-      << "\nstage1_max_displacement_m = " << r.displacement
+      << "\nstage1_max_displacement_m = " << r.displacement << "\nstage1_max_water_speed_m_s = " << r.water_speed
       << "\nstage1_displacement_over_self_weight_settlement = " << r.displacement / r.settle_scale << "\n";
   for (const auto& p : r.profiles) sum << "stage2_error_t" << p.time << " = " << p.worst << "\n";
   sum << "stage2_worst_late = " << r.worst_late << "\nsteps = " << r.steps << "\nwall_s = " << r.wall_seconds << "\n";
@@ -384,6 +388,8 @@ int main(int argc, char** argv) {
   gsub->add_option("--width", geo.width, "Layer width [m]")->check(CLI::PositiveNumber);
   gsub->add_option("--geostatic-time", geo.geostatic_time, "Stage 1 length [s]")->check(CLI::PositiveNumber);
   gsub->add_option("--consolidation-time", geo.consolidation_time, "Stage 2 length [s]")->check(CLI::PositiveNumber);
+  gsub->add_option("--pressure-form", geo.pressure_form, "Water pressure gradient: difference (default) or sum")
+      ->check(CLI::IsMember({"difference", "sum"}));
   SeepageOptions sp;
   auto* seep = app.add_subcommand("seepage",
                                   "Darcy seepage through a column with a head difference (see docs: "

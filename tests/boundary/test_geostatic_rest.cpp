@@ -39,20 +39,36 @@ using HandlerStep =
 enum class Assembly { paper, handlers };
 
 template <Assembly A, int Dim>
-auto make_step(Box<Dim> b) {
+auto make_step(Box<Dim> b, terms::PressureGradientForm form) {
   if constexpr (A == Assembly::paper) {
+    terms::WaterPressureGradient gradient;
+    gradient.form = form;
     return PaperStep<Dim>(
         std::move(b), terms::MassAndPorosity{}, terms::DensityDiffusion{}, terms::EffectiveStressRate{},
-        terms::EffectiveStressDivergence{}, terms::SoilArtificialViscosity{}, terms::SoilArtificialStress{},
-        terms::WaterPressureGradient{}, terms::WaterArtificialViscosity{}, terms::WaterArtificialPressure{},
-        terms::WaterViscousStress{}, terms::PorePressureCoupling{}, terms::DarcyDrag{}, terms::Gravity{});
+        terms::EffectiveStressDivergence{}, terms::SoilArtificialViscosity{}, terms::SoilArtificialStress{}, gradient,
+        terms::WaterArtificialViscosity{}, terms::WaterArtificialPressure{}, terms::WaterViscousStress{},
+        terms::PorePressureCoupling{}, terms::DarcyDrag{}, terms::Gravity{});
   } else {
-    return HandlerStep<Dim>(
-        std::move(b), terms::MassAndPorosity{}, terms::EffectiveStressRate{}, terms::EffectiveStressDivergence{},
-        terms::SoilArtificialViscosity{}, terms::WaterPressureGradient{}, terms::WaterArtificialViscosity{},
-        terms::WaterViscousStress{}, terms::PorePressureCoupling{}, terms::DarcyDrag{}, terms::Gravity{});
+    terms::WaterPressureGradient gradient;
+    gradient.form = form;
+    return HandlerStep<Dim>(std::move(b), terms::MassAndPorosity{}, terms::EffectiveStressRate{},
+                            terms::EffectiveStressDivergence{}, terms::SoilArtificialViscosity{}, gradient,
+                            terms::WaterArtificialViscosity{}, terms::WaterViscousStress{},
+                            terms::PorePressureCoupling{}, terms::DarcyDrag{}, terms::Gravity{});
   }
 }
+
+/// A column and how long it rests. `duration` 0: ten transits of the coupled wave. `seed` > 0
+/// displaces the deepest water particle of the middle column by seed·Δd in x and y at the start,
+/// a perturbation whose fate (decay or growth) the run reports.
+struct Column {
+  double height = 2.0;
+  double width = 0.4;
+  double spacing = 0.1;
+  double duration = 0;
+  double seed = 0;
+  terms::PressureGradientForm form = terms::PressureGradientForm::sum;
+};
 
 struct Profile {
   double p_err = 0;       // max |p − γ_w z| / max p
@@ -64,10 +80,10 @@ struct Profile {
 // The column: `width` across (in x, and z in 3-D), `height` along y, gravity along −y; ghost
 // walls on every side but the top, where the drained plate is.
 template <Assembly A, int Dim>
-void check_rest(const char* label, double height) {
+void check_rest(const char* label, const Column& col) {
   using V = Vec<Dim, double>;
   Material mat;
-  const double dd = 0.1, width = 0.4;
+  const double dd = col.spacing, width = col.width, height = col.height;
   const V gravity = -kG * V::UnitY();
   V hi = V::Constant(width);
   hi[1] = height;
@@ -88,10 +104,28 @@ void check_rest(const char* label, double height) {
     s(1, 1) = sv;
     m.soil.template get<field::EffectiveStress>(i) = s;
   }
+  // Masses scale with the density, so that the volumes m/ρ still tile the lattice (see
+  // set_geostatic_state in scenario/verification_setup.hpp: with uncompressed masses the
+  // pressure gradient returns ρ̃₀ g instead of ρ̃ g, 1 % short at 10 m depth).
   for (index_t a = 0; a < m.water.owned_size(); ++a) {
     const double z = height - m.water.template get<field::Position>(a)[1];
-    m.water.template get<field::Density>(a) = kN0 * eos.density(p_tait(z));
+    auto& rho = m.water.template get<field::Density>(a);
+    const double volume = m.water.template get<field::Mass>(a) / rho;
+    rho = kN0 * eos.density(p_tait(z));
+    m.water.template get<field::Mass>(a) = rho * volume;
     m.water.template get<field::Pressure>(a) = p_tait(z);
+  }
+  if (col.seed > 0) {
+    // The deepest water particle nearest the middle of the column.
+    V target = V::Constant(0.5 * width);
+    target[1] = 0;
+    index_t seeded = 0;
+    for (index_t a = 1; a < m.water.owned_size(); ++a) {
+      if ((m.water.template get<field::Position>(a) - target).norm() <
+          (m.water.template get<field::Position>(seeded) - target).norm())
+        seeded = a;
+    }
+    m.water.template get<field::Position>(seeded) += col.seed * dd * V::Ones();
   }
   std::vector<WallPlane<Dim>> walls;
   for (int d = 0; d < Dim; ++d) {
@@ -106,7 +140,7 @@ void check_rest(const char* label, double height) {
   top.porous = true;
   top.servo = false;
   top.velocity = V::Zero();
-  auto step = make_step<A, Dim>(Box<Dim>(GhostBox<Dim>(walls, {Plate<Dim>(top)}, Slip::free)));
+  auto step = make_step<A, Dim>(Box<Dim>(GhostBox<Dim>(walls, {Plate<Dim>(top)}, Slip::free)), col.form);
 
   const double reach = m.kernel.support_radius();
   const double z_max = height - 0.5 * dd;
@@ -144,20 +178,29 @@ void check_rest(const char* label, double height) {
                                ((1 - kN0) * kRhoS + kN0 * kRhoF));
   const double transit = height / c_u;
   const int transits = 10;
+  const double duration = col.duration > 0 ? col.duration : transits * transit;
   const Profile start = profile();
   Profile early;
   std::vector<double> p_early;
   std::vector<V> xs_early, xw_early;
-  while (m.time < transits * transit) {
+  auto water_speed = [&] {
+    double v = 0;
+    for (index_t a = 0; a < m.water.owned_size(); ++a) v = std::max(v, m.water.template get<field::Velocity>(a).norm());
+    return v;
+  };
+  double speed_early = 0;
+  while (m.time < duration) {
     step.step(m, dt);
-    if (p_early.empty() && m.time >= 0.25 * transits * transit) {
+    if (p_early.empty() && m.time >= 0.25 * duration) {
       early = profile();
+      speed_early = water_speed();
       p_early.assign(m.water.template get<field::Pressure>().begin(), m.water.template get<field::Pressure>().end());
       xs_early.assign(m.soil.template get<field::Position>().begin(), m.soil.template get<field::Position>().end());
       xw_early.assign(m.water.template get<field::Position>().begin(), m.water.template get<field::Position>().end());
     }
   }
   const Profile late = profile();
+  const double speed_late = water_speed();
   REQUIRE(m.water.owned_size() == xw0.size());  // no water left through the plate
   double drift_p = 0;
   for (index_t a = 0; a < m.water.owned_size(); ++a)
@@ -187,27 +230,29 @@ void check_rest(const char* label, double height) {
   const double water_scale = 0.01 * p_max * height * kN0 / k_f;
   const double soil_scale = 0.01 * sv_max * height / mat.p_wave_modulus();
   std::printf(
-      "[rest] %s: %d transits (%.4g s): p vs gamma_w z: start %.3f %%, early %.3f %%, late %.3f %% of max p "
+      "[rest] %s: %.4g s (%.3g transits): p vs gamma_w z: start %.3f %%, early %.3f %%, late %.3f %% of max p "
       "(vs compressible Tait profile: late %.3f %%); sigma'_v vs -gamma' z: early %.3f %%, late %.3f %% of max; "
       "K0 ratio: late %.3f %%; p drift early->late %.3f %% of max p; max displacement %.3e m = %.3f x "
       "gamma' H^2/(2M) (soil %.3e m = %.3f x its 1 %% scale, water %.3e m = %.3f x its 1 %% scale), early->late %.3e "
-      "m\n",
-      label, transits, m.time, 100 * start.p_err, 100 * early.p_err, 100 * late.p_err, 100 * late.p_err_tait,
+      "m; max water speed at %.3g s %.3e m/s, at the end %.3e m/s\n",
+      label, m.time, m.time / transit, 100 * start.p_err, 100 * early.p_err, 100 * late.p_err, 100 * late.p_err_tait,
       100 * early.sv_err, 100 * late.sv_err, 100 * late.k0_err, 100 * drift_p, disp, disp / settle_scale, disp_s,
-      disp_s / soil_scale, disp_w, disp_w / water_scale, drift_x);
+      disp_s / soil_scale, disp_w, disp_w / water_scale, drift_x, 0.25 * duration, speed_early, speed_late);
   CHECK(late.p_err <= 0.01);
   CHECK(late.sv_err <= 0.01);
   CHECK(late.k0_err <= 0.05);
   CHECK(drift_p <= 0.01);
   CHECK(disp_s <= soil_scale);
   CHECK(disp_w <= water_scale);
+  // A seeded perturbation must die out, not grow: at rest nothing drives the water.
+  if (col.seed > 0) CHECK(speed_late <= speed_early);
 }
 
 }  // namespace
 
 TEST_CASE("the ghost walls and a drained plate keep a saturated column at hydrostatic and geostatic rest",
           "[boundary][rest][gravity]") {
-  check_rest<Assembly::handlers, 2>("2-D, boundary handlers", 2.0);
+  check_rest<Assembly::handlers, 2>("2-D, boundary handlers", Column{});
 }
 
 // With every term of the paper's assembly: δ-SPH diffuses the non-hydrostatic density, with
@@ -216,12 +261,46 @@ TEST_CASE("the ghost walls and a drained plate keep a saturated column at hydros
 // 0.53 % pressure drift after 10 transits, displacements 15 times the handlers' own.
 TEST_CASE("the paper's assembly keeps a saturated column at hydrostatic and geostatic rest in a walled box",
           "[boundary][rest][gravity]") {
-  check_rest<Assembly::paper, 2>("2-D, paper assembly", 2.0);
+  check_rest<Assembly::paper, 2>("2-D, paper assembly", Column{});
 }
 
 // The same in 3-D (a 0.4 × 0.4 m column, 1 m deep to keep it cheap): ghost walls on four sides
 // and the bottom, with edge and corner images, and the drained plate as a plane.
 TEST_CASE("3-D: the paper's assembly keeps a saturated column at hydrostatic and geostatic rest",
           "[boundary][rest][gravity][3d]") {
-  check_rest<Assembly::paper, 3>("3-D, paper assembly", 1.0);
+  Column col;
+  col.height = 1.0;
+  check_rest<Assembly::paper, 3>("3-D, paper assembly", col);
+}
+
+// The paper's 10 m layer at its resolution, Δd = 0.25 m, in a 1 m strip, for 3 s, with one deep
+// water particle displaced by 2e-4 Δd. The pressure there is about 90 kPa, and with the sum
+// form of the water pressure gradient its background force lets the compressed water lattice
+// buckle in shear (terms::WaterPressureGradient): the overdamped mode grows e-fold about every
+// 0.5 s (the geostatic two-stage run drifted by 7 % of its load after 5 s). The difference form
+// has no background force; the perturbation decays.
+namespace {
+Column deep_column(terms::PressureGradientForm form) {
+  Column col;
+  col.height = 10.0;
+  col.width = 1.0;
+  col.spacing = 0.25;
+  col.duration = 3.0;
+  col.seed = 2e-4;
+  col.form = form;
+  return col;
+}
+}  // namespace
+
+TEST_CASE("a 10 m deep column stays at rest with the difference-form water pressure gradient",
+          "[boundary][rest][gravity][deep]") {
+  check_rest<Assembly::paper, 2>("2-D, 10 m, paper assembly, difference form",
+                                 deep_column(terms::PressureGradientForm::difference));
+}
+
+// The same with the sum form: the defect above, kept as evidence and hidden from the default
+// run (it fails, and costs as much as the case above): `test_boundary_rest "[sum-form]"`.
+// Measured: max water speed 8.9e-6 m/s at 0.75 s, 1.9e-4 m/s at 3 s.
+TEST_CASE("a 10 m deep column at rest with the sum-form water pressure gradient", "[.][sum-form][!mayfail]") {
+  check_rest<Assembly::paper, 2>("2-D, 10 m, paper assembly, sum form", deep_column(terms::PressureGradientForm::sum));
 }

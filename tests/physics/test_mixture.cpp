@@ -274,3 +274,57 @@ TEST_CASE("a compression pulse in dry soil travels at sqrt(M / rho_s)", "[physic
   INFO("measured " << speed << " m/s, theory " << c << " m/s");
   CHECK(std::abs(speed - c) <= 0.02 * c);
 }
+
+namespace {
+using PressureOnlyStep = SteppingPolicy<Boundaries<>, terms::WaterPressureGradient>;
+
+// Water accelerations from WaterPressureGradient alone on a jittered 3 × 3 m block (Δd = 0.25 m,
+// positions moved by up to 0.2 Δd) with the pressure p(x) = p0 + G·x, at the owned water
+// particles farther than one support radius from the block's edges (complete supports).
+// Returns the largest |a + G/ρ_f| there, in units of p0/(ρ_f Δd) (the size of the background
+// force on a disordered particle).
+double pressure_gradient_error(terms::PressureGradientForm form, double p0, const Vec<2, double>& grad) {
+  const double dd = 0.25, side = 3.0;
+  auto m = make_mixture<2>(dd, 97.5, 1e-2, box<2>(Vec<2, double>::Constant(side), dd));
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.2 * dd, 0.2 * dd);
+  for (auto& x : m.water.get<field::Position>()) x += Vec<2, double>(u(rng), u(rng));
+  const TaitWater<> eos(kRhoF, 97.5);
+  for (index_t a = 0; a < m.water.owned_size(); ++a)
+    m.water.get<field::Density>(a) = kN0 * eos.density(p0 + grad.dot(m.water.get<field::Position>(a)));
+  PressureOnlyStep step;
+  step.term<terms::WaterPressureGradient>().form = form;
+  step.evaluate(m);
+  const double reach = m.kernel.support_radius();
+  double worst = 0;
+  int interior = 0;
+  for (index_t a = 0; a < m.water.owned_size(); ++a) {
+    const Vec<2, double>& x = m.water.get<field::Position>(a);
+    if (x.minCoeff() < reach || x.maxCoeff() > side - reach) continue;
+    ++interior;
+    const double rho = m.water.get<field::Density>(a);
+    worst = std::max(worst, (m.water_acc[a] + grad / rho).norm() * rho * dd / p0);
+  }
+  REQUIRE(interior > 20);
+  return worst;
+}
+}  // namespace
+
+// The background pressure of deep water (~100 kPa at 10 m) must exert no force: the sum form's
+// does on a disordered lattice and lets a compressed lattice buckle (terms.hpp,
+// WaterPressureGradient); the difference form is free of it and exact for a linear pressure.
+TEST_CASE("difference-form water pressure gradient: no force from a uniform pressure, exact for a linear one",
+          "[physics][pressure]") {
+  const double p0 = 9e4;
+  const Vec<2, double> none = Vec<2, double>::Zero();
+  const Vec<2, double> hydro(0, -kRhoF * 9.81);  // dp/dy of water at rest
+  const double diff_uniform = pressure_gradient_error(terms::PressureGradientForm::difference, p0, none);
+  const double diff_linear = pressure_gradient_error(terms::PressureGradientForm::difference, p0, hydro);
+  const double sum_uniform = pressure_gradient_error(terms::PressureGradientForm::sum, p0, none);
+  INFO("max |a + grad p/rho| in units of p0/(rho dd): difference " << diff_uniform << " (uniform), " << diff_linear
+                                                                   << " (linear); sum " << sum_uniform << " (uniform)");
+  CHECK(diff_uniform <= 1e-12);
+  CHECK(diff_linear <= 1e-9);  // exact up to the round-off of the Tait inversion
+  // Not vacuous: on this lattice the sum form's background force is of order p0/(ρ Δd).
+  CHECK(sum_uniform > 1e-2);
+}

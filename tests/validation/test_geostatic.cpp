@@ -2,7 +2,9 @@
 // (2 m wide strip, Δd = 0.5 m) with gravity stays at hydrostatic/geostatic rest under its servo
 // plate for 0.5 s; the 15 kPa load is then applied on that state in memory and the excess pore
 // pressure over the stage-1 state follows 1-D Biot (Duhamel over the measured plate stress)
-// within the paper case's bound, 5 % of the load for t >= 0.5 s. Full run: `verification geostatic`.
+// within the paper case's bound, 5 % of the load for t >= 0.5 s, up to 5 s after loading (with
+// the difference-form water pressure gradient; see GeostaticCase::pressure_form). Full run at
+// Δd = 0.25 m: `verification geostatic --spacing 0.25`.
 #include <sphmix/scenario/geostatic.hpp>
 
 #include <catch2/catch.hpp>
@@ -15,8 +17,8 @@ TEST_CASE("geostatic rest under gravity, then consolidation on the equilibrated 
           "[validation][geostatic]") {
   set_threads(1);  // a few hundred particles: threads would only contend on the shared machine
   GeostaticCase c;
-  c.consolidation_time = 1.0;
-  c.profile_times = {0.5, 1.0};
+  c.consolidation_time = 5.0;
+  c.profile_times = {0.5, 1.0, 2.0, 5.0};
   const GeostaticResult r = run_geostatic(c);
   std::printf(
       "[geostatic] stage 1 (%.2f s): p vs hydrostatic %.3f %%, sigma'_v vs geostatic %.3f %%, K0 %.3f %%, "
@@ -29,6 +31,6 @@ TEST_CASE("geostatic rest under gravity, then consolidation on the equilibrated 
   CHECK(r.k0_error <= 0.05);
   CHECK(r.p_drift <= 0.01);
   CHECK(r.displacement <= 0.05 * r.settle_scale);
-  REQUIRE(r.profiles.size() == 2);
+  REQUIRE(r.profiles.size() == 4);
   CHECK(r.worst_late <= 0.05);
 }

@@ -13,8 +13,9 @@
 ///    ∇·σ′ = −ρ′ g with ρ′ the buoyant apparent density ρ_s − (1 − n) ρ̃₀ when the body has
 ///    water (the rest of the weight is carried by the pore pressure) and ρ_s when it is dry;
 ///    without gravity this is R σ′ R itself. Density, porosity and mass are the source's;
-///  - water pressure p + ρ̃₀ g·(x_g − x): the hydrostatic extrapolation, so that water at rest
-///    under gravity stays at rest (Adami et al. 2012); without gravity this is p itself.
+///  - water pressure p + ρ̃ g·(x_g − x) with the water's intrinsic density ρ̃ over the way
+///    (hydrostatic_extrapolation): the hydrostatic extrapolation, so that water at rest under
+///    gravity stays at rest (Adami et al. 2012); without gravity this is p itself.
 /// A wall may be *permeable* to water (a drained plate): its water ghosts then keep the
 /// velocity of their source (water flows through, ∂v/∂n = 0) and take the pressure −p, so
 /// that the pressure passes through zero on the wall (a drained, p = 0 boundary, linearly
@@ -76,13 +77,24 @@ class MirrorWalls {
 
   template <class M>
   void water_halo(M& m) const {
-    const T rho0 = m.water_eos.reference_density();
     const Vec<Dim, T> g = m.params.gravity;
     mirror(m, m.water, m.water_halo, true,
            [&](auto& set, index_t src, index_t gh, const Mat3<T>&, int sign, const Vec<Dim, T>& dx) {
              set.template get<field::Pressure>(gh) =
-                 T(sign) * (set.template get<field::Pressure>(src) + rho0 * g.dot(dx));
+                 T(sign) * hydrostatic_extrapolation(m.water_eos, set.template get<field::Pressure>(src), g.dot(dx));
            });
+  }
+
+  /// Pressure at rest a height difference away from water at pressure p, gdx = g·Δx (the work
+  /// of gravity per unit mass): dp = ρ̃(p) g·dx integrated by the midpoint rule, so that the
+  /// compressibility of the water enters (ρ̃ rather than ρ̃₀: 1 % at 10 m depth for c_f = 97.5
+  /// m/s, 25–120 Pa behind the base of the 10 m layer for ghosts 0.25–1.2 m deep) and the
+  /// error is third order in Δx. Without gravity it is p itself.
+  template <class Eos>
+  static T hydrostatic_extrapolation(const Eos& eos, T p, T gdx) {
+    if (gdx == T(0)) return p;
+    const T mid = p + T(0.5) * eos.density(p) * gdx;
+    return p + eos.density(mid) * gdx;
   }
 
   /// Bit k set when plane k is permeable.

@@ -63,8 +63,10 @@ enum class DiffusionForm { paper, antuono };
 
 /// δ-SPH density diffusion on the water, applied to the *intrinsic* density ρ̃ = ρ_f/n so that
 /// porosity gradients do not diffuse into spurious pressure, and to its non-hydrostatic part
-/// ρ̃* = ρ̃ − ρ̃₀ g·x/c_f² (the linearised hydrostatic density, as in Fourtakas et al. 2019) so
-/// that water at rest under gravity is left at rest:
+/// ρ̃* = q(ρ̃) − ρ̃₀ g·x/c_f², with q(ρ̃) = ρ̃ − ρ̃₀ + O((ρ̃ − ρ̃₀)²) the measure of density that
+/// is exactly linear in depth at hydrostatic rest (rest_linear; the idea of removing the
+/// hydrostatic density is Fourtakas et al. 2019's), so that water at rest under gravity is left
+/// at rest:
 ///   dρ_a/dt += n_a δ h c_f Σ_b V_b ψ_ab · ∇_a W_ab,  ψ_ab = [2(ρ̃*_a − ρ̃*_b) − c_ab] x_ab/|x_ab|²,
 /// with c_ab = 0 (paper) or (⟨∇ρ̃*⟩_a + ⟨∇ρ̃*⟩_b)·x_ab (Antuono). Without gravity ρ̃* = ρ̃ − const
 /// and this is the plain form.
@@ -91,13 +93,16 @@ struct DensityDiffusion {
     const auto& p = m.water.template get<field::Pressure>();
     const T cf = m.water_eos.sound_speed();
     const vec gh = m.water_eos.reference_density() / (cf * cf) * m.params.gravity;  // ∇ρ̃_H
+    // Without gravity the rest state is uniform and ρ̃ itself is the linear measure.
+    const bool gravity = m.params.gravity.squaredNorm() > T(0);
+    auto measure = [&](T rho) { return gravity ? rest_linear(m.water_eos, rho) : rho; };
     auto& rt = m.scratch.scalar_b;
     rt.resize(nall);
-    for (index_t a = 0; a < nown; ++a) rt[a] = m.intrinsic_water_density(a) - gh.dot(x[a]);
+    for (index_t a = 0; a < nown; ++a) rt[a] = measure(m.intrinsic_water_density(a)) - gh.dot(x[a]);
     for (index_t k = 0; k < m.water_halo.source.size(); ++k) {
       const index_t g = nown + k;
       const bool drained = (m.water_halo.planes[k] & m.permeable_planes) != 0u;
-      rt[g] = drained ? rt[m.water_halo.source[k]] : m.water_eos.density(p[g]) - gh.dot(x[g]);
+      rt[g] = drained ? rt[m.water_halo.source[k]] : measure(m.water_eos.density(p[g])) - gh.dot(x[g]);
     }
     auto& grad = m.scratch.vec_a;
     if (form == DiffusionForm::antuono) {
@@ -129,6 +134,30 @@ struct DensityDiffusion {
       });
       m.water_drho[a] += nw[a] * coef * sum;
     });
+  }
+
+  /// The density measure that is exactly linear in depth at hydrostatic rest. At rest
+  /// dp = ρ̃ g dz, so the enthalpy ∫dp/ρ̃ = g z; for Tait water (exponent γ) it is
+  /// c_f²/(γ − 1)·((ρ̃/ρ̃₀)^{γ−1} − 1), and ρ̃₀/c_f² times it,
+  ///   q(ρ̃) = ρ̃₀/(γ − 1)·((ρ̃/ρ̃₀)^{γ−1} − 1) = ρ̃ − ρ̃₀ + O((ρ̃ − ρ̃₀)²/ρ̃₀),
+  /// rises by exactly ρ̃₀ g z/c_f² = −∇ρ̃_H·Δx. Diffusing ρ̃ itself instead left the curvature
+  /// of the Tait profile ((ρ̃/ρ̃₀)⁶ = 1 + 6 g z/c_f², 2.7e-4 relative at 10 m for c_f = 97.5
+  /// m/s) to the diffusion, which drained the deep pressure (about −40 Pa/s in the interior
+  /// and −200 Pa/s at the bottom row of the 10 m layer). An equation of state without a Tait
+  /// exponent gets the linear form ρ̃ − ρ̃₀. Used only with gravity: without it the rest state
+  /// is uniform, and ρ̃ itself is diffused as before.
+  template <class Eos>
+  static typename Eos::scalar_type rest_linear(const Eos& eos, typename Eos::scalar_type rho) {
+    using T = typename Eos::scalar_type;
+    const T rho0 = eos.reference_density();
+    if constexpr (requires { Eos::exponent; }) {
+      constexpr int e = Eos::exponent - 1;
+      T r = rho / rho0, rp = T(1);
+      for (int k = 0; k < e; ++k) rp *= r;
+      return rho0 / T(e) * (rp - T(1));
+    } else {
+      return rho - rho0;
+    }
   }
 };
 
@@ -252,16 +281,43 @@ struct WaterArtificialViscosity : ArtificialViscosity {
   WaterArtificialViscosity() : ArtificialViscosity{false, 0.01, 1.0} {}
 };
 
-/// Water pressure gradient, symmetric form with apparent densities:
-///   dv_a/dt += −Σ_b m_b (p_a/ρ_a² + p_b/ρ_b²) ∇̃_a W_ab  (= −∇p/ρ_f),
-/// with the pair-corrected gradient ∇̃ (see EffectiveStressDivergence). PorePressureCoupling
-/// gives the water back the reaction +(1 − n)∇p of the skeleton's −(1 − n)∇p, so the water
-/// feels −n∇p (eq. 8: −∇(np) + p∇n = −n∇p) and the mixture −∇p. Missing neighbours act as
-/// p = 0 at a free surface; drained walls make that explicit with ghosts.
+/// How WaterPressureGradient discretises ∇p: the symmetric sum form (pairwise antisymmetric:
+/// momentum is conserved exactly, and missing neighbours act as p = 0 at a free surface) or
+/// the difference form (no force from a uniform pressure; needs ghosts wherever the water
+/// has a surface).
+enum class PressureGradientForm { sum, difference };
+
+/// Water pressure gradient (= −∇p/ρ_f, apparent density ρ_f), in one of two forms:
+///   sum:        dv_a/dt += −Σ_b m_b (p_a/ρ_a² + p_b/ρ_b²) ∇̃_a W_ab,  ∇̃ with ½(L_a + L_b);
+///   difference: dv_a/dt += −(1/ρ_a) L_a Σ_b V_b (p_b − p_a) ∇_a W_ab.
+/// Both are exact for a linear pressure on a complete support. PorePressureCoupling gives the
+/// water back the reaction +(1 − n)∇p of the skeleton's −(1 − n)∇p, so the water feels −n∇p
+/// (eq. 8: −∇(np) + p∇n = −n∇p) and the mixture −∇p.
+///
+/// Why two. The sum form exerts a force on a particle in a uniform pressure p₀, −(2p₀/ρ_a)
+/// Σ_b V_b ∇̃W_ab, which vanishes on a regular lattice but not off it: a pairwise repulsion
+/// that holds the lattice under compression, and a compressed lattice buckles. Its shear modes
+/// (rows or columns sliding alternately, displacement ⊥ wave vector, k = π/Δd) have a negative
+/// stiffness of about 0.2 p₀/(ρ_f Δd²) on a square lattice at h = 1.2 Δd (the same with L_a,
+/// ½(L_a + L_b) or the Bonet–Lok L_a, L_b weighting), and water has no shear stiffness to hold
+/// it. In the mixture the drag overdamps the mode, which then grows at ≈ 0.2 p₀/(ρ_f Δd² β),
+/// β = n g/k: in the 10 m layer at Δd = 0.25 m (p₀ ≈ 90 kPa, k = 0.01 m/s) about 2 /s, single
+/// deep water particles drifting through the skeleton until they wrecked the deep pressure after
+/// ~5 s. The difference form has no such force (a uniform pressure exerts none, in any
+/// configuration) and is stable there; it is not pairwise antisymmetric, so total momentum is
+/// conserved only to the discretisation error of ∮p dA, and it does not see a free surface (a
+/// missing neighbour is not p = 0): use it where every water surface is a ghost wall or a
+/// drained plate (whose −p ghosts make p pass through zero). The default is the sum form.
 struct WaterPressureGradient {
   static constexpr const char* name = "water pressure gradient";
+  PressureGradientForm form = PressureGradientForm::sum;
+
   template <class M>
   void accumulate(M& m) const {
+    if (form == PressureGradientForm::difference) {
+      difference_form(m);
+      return;
+    }
     using T = typename M::scalar_type;
     const auto& mass = m.water.template get<field::Mass>();
     const auto& rho = m.water.template get<field::Density>();
@@ -281,6 +337,18 @@ struct WaterPressureGradient {
         acc -= mass[b] * (pa + pr2[b]) * g;
       });
       m.water_acc[a] += acc;
+    });
+  }
+
+ private:
+  template <class M>
+  void difference_form(M& m) const {
+    const auto& rho = m.water.template get<field::Density>();
+    const auto& p = m.water.template get<field::Pressure>();
+    parallel_for(m.water.owned_size(), [&](index_t a) {
+      typename M::vec sum = M::vec::Zero();
+      m.water_water.for_each(a, [&](const auto& pr) { sum += m.water_volume[pr.j] * (p[pr.j] - p[a]) * pr.grad; });
+      m.water_acc[a] -= m.water_correction[a] * sum / rho[a];
     });
   }
 };
@@ -404,7 +472,6 @@ struct PorePressureCoupling {
     // Soil ghosts see the water ghosts' pressure field: the same hydrostatic extrapolation,
     // and a sign change through each drained (permeable) wall.
     const auto& xs = m.soil.template get<field::Position>();
-    const T rho0 = m.water_eos.reference_density();
     pbar.resize(m.soil.size());
     for (std::size_t k = 0; k < m.soil_halo.source.size(); ++k) {
       const index_t g = ns_owned + k;
@@ -412,9 +479,14 @@ struct PorePressureCoupling {
       const int flips = std::popcount(m.soil_halo.planes[k] & m.permeable_planes);
       // Periodic images (no wall plane) are the same water: no extrapolation. Through a
       // drained wall the water ghosts take −p (no hydrostatic shift), so the same here.
+      // The shift is MirrorWalls::hydrostatic_extrapolation's: dp = ρ̃(p) g·dx by the midpoint
+      // rule, with the compressed water's density (ρ̃₀ made it 1 % short at 10 m depth).
       const bool shifted = m.soil_halo.planes[k] != 0 && flips == 0;
-      const T shift = shifted ? rho0 * m.params.gravity.dot(xs[g] - xs[src]) : T(0);
-      const T base = pbar[src] + shift;
+      T base = pbar[src];
+      if (shifted) {
+        const T gdx = m.params.gravity.dot(xs[g] - xs[src]);
+        base += m.water_eos.density(base + T(0.5) * m.water_eos.density(base) * gdx) * gdx;
+      }
       pbar[g] = (flips % 2 == 0) ? base : -base;
     }
     // Pair force on soil i from water a, written once and used from both sides.

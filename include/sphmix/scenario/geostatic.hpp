@@ -40,6 +40,12 @@ struct GeostaticCase {
   double geostatic_time = 0.5;                          ///< length of stage 1 [s]
   double consolidation_time = 2.0;                      ///< length of stage 2 [s]
   std::vector<double> profile_times = {0.5, 1.0, 2.0};  ///< stage-2 times of the comparisons [s]
+  /// Form of the water pressure gradient. The difference form, because the sum form's force
+  /// from the ~100 kPa background pressure at depth lets the water lattice buckle under
+  /// compression (terms::WaterPressureGradient): at Δd = 0.25 m single deep water particles
+  /// drifted at a rate growing e-fold every ≈ 0.5 s and the error at 5 s after loading was 7 % of
+  /// the load. Every water surface here is a ghost wall or the drained plate.
+  terms::PressureGradientForm pressure_form = terms::PressureGradientForm::difference;
 };
 
 struct GeostaticResult {
@@ -50,6 +56,7 @@ struct GeostaticResult {
   double k0_error = 0;      ///< max |σ′_h/σ′_v − K₀|/K₀, deeper than one support radius
   double p_drift = 0;       ///< max |p(end) − p(mid-stage)| / p_max
   double displacement = 0;  ///< max particle displacement over stage 1 [m]
+  double water_speed = 0;   ///< max water particle speed at the end of stage 1 [m/s]
   double settle_scale = 0;  ///< γ′H²/(2M): the self-weight settlement, the scale of a displacement that matters
   // Stage 2.
   struct Profile {
@@ -86,6 +93,7 @@ inline GeostaticResult run_geostatic(const GeostaticCase& c, const std::function
   r.dt = provisional.time_step(m).dt;
   if (s1.numerics.time_step > 0) r.dt = std::min(r.dt, s1.numerics.time_step);
   ConsolidationStep step1 = make_consolidation_step(s1, r.dt);
+  step1.term<terms::WaterPressureGradient>().form = c.pressure_form;
 
   const auto start = std::chrono::steady_clock::now();
   const double total = c.geostatic_time + c.consolidation_time;
@@ -115,6 +123,7 @@ inline GeostaticResult run_geostatic(const GeostaticCase& c, const std::function
     r.p_error = std::max(r.p_error, std::abs(p - hydrostatic_pressure(m, z)) / p_max);
     if (a < p_mid.size()) r.p_drift = std::max(r.p_drift, std::abs(p - p_mid[a]) / p_max);
     if (a < xw0.size()) r.displacement = std::max(r.displacement, (m.water.get<field::Position>(a) - xw0[a]).norm());
+    r.water_speed = std::max(r.water_speed, m.water.get<field::Velocity>(a).norm());
   }
   for (index_t i = 0; i < m.soil.owned_size(); ++i) {
     const double z = h - m.soil.get<field::Position>(i)[1];
@@ -130,6 +139,7 @@ inline GeostaticResult run_geostatic(const GeostaticCase& c, const std::function
   const double t1 = m.time;
   // The scenario's load with its ramp counted from the stage start.
   ConsolidationStep step2 = make_consolidation_step(s2, r.dt);
+  step2.term<terms::WaterPressureGradient>().form = c.pressure_form;
   {
     Plate<2>::State st = consolidation_plate(step1).state();
     consolidation_plate(step2).set_state(std::move(st));

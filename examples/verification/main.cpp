@@ -354,7 +354,8 @@ int mandel(const Common& c, const MandelOptions& o) {
   if (o.half_height > 0) mc.base.geometry.height = o.half_height;
   if (o.conductivity > 0) mc.base.soil.conductivity = o.conductivity;
   if (o.ramp >= 0) mc.base.load.ramp_time = o.ramp;
-  mc.compare_from = std::max(mc.compare_from, mc.base.load.ramp_time);
+  // The error is taken from the end of the ramp on (error_*_all: over the whole history).
+  mc.compare_from = mc.base.load.ramp_time;
   mc.start_undrained = o.undrained_start;
   mc.end_time = o.end_time;
   const fs::path out = c.output;
@@ -373,7 +374,9 @@ int mandel(const Common& c, const MandelOptions& o) {
       << "\nconsolidation_m2_s = " << r.consolidation << "\np0_pa = " << r.p0
       << "\ncompare_from_s = " << mc.compare_from << "\nerror_centre = " << r.error_centre
       << "\nerror_centre_time_s = " << r.error_centre_time << "\nerror_half = " << r.error_half
-      << "\nerror_half_time_s = " << r.error_half_time << "\npeak_sph_over_p0 = " << r.peak_sph
+      << "\nerror_half_time_s = " << r.error_half_time
+      << "\nerror_centre_from_start = " << r.error_centre_all << "\nerror_half_from_start = " << r.error_half_all
+      << "\npeak_sph_over_p0 = " << r.peak_sph
       << "\npeak_sph_time_s = " << r.peak_sph_time << "\npeak_reference_over_p0 = " << r.peak_ref
       << "\npeak_reference_time_s = " << r.peak_ref_time << "\npeak_step_series_over_p0 = " << r.peak_step
       << "\npeak_step_series_time_s = " << r.peak_step_time << "\nremoved_water_kg_per_m = " << r.removed_water
@@ -454,7 +457,7 @@ int main(int argc, char** argv) {
   man->add_option("--end-time", mo.end_time, "Simulated time [s]")->check(CLI::PositiveNumber);
   man->add_option("--conductivity", mo.conductivity, "Hydraulic conductivity k [m/s] (default 2e-3)")
       ->check(CLI::PositiveNumber);
-  man->add_option("--ramp", mo.ramp, "Smooth load ramp duration [s] (default 0.3)")->check(CLI::NonNegativeNumber);
+  man->add_option("--ramp", mo.ramp, "Smooth load ramp duration [s] (default 0.75)")->check(CLI::NonNegativeNumber);
   man->add_flag("--undrained-start", mo.undrained_start, "Start from Mandel's undrained t = 0+ state");
   try {
     app.parse(argc, argv);

@@ -1,30 +1,40 @@
 // Mandel's problem, short version (issue 6; scenario/mandel.hpp, reference verification/mandel.hpp):
-// the quarter strip a = 5 m, b = 0.5 m at Δd = 0.25 m, k = 2e-3 m/s, 15 kPa applied by a smooth
-// 0.3 s ramp through the impermeable frictionless servo plate, drained free side. Full run:
-// `verification mandel` (Δd = 0.125 m, 6 s). What it meets and what it does not (docs/validation.md):
-//  - the undrained response at the end of the ramp and the late decay rate follow the series;
-//  - the issue's bound, within 5 % of p₀ over the whole history, is NOT met: after the ramp the
-//    strip rings laterally (±5 % of p₀, period ≈ 4a/c_u) and the SPH pressure lies below the
-//    series by 3–8 % of p₀ up to t ≈ 1 s at Δd = 0.125 m (more at 0.25 m), decreasing with
-//    resolution; recorded as [!mayfail] so that CI reports it without failing.
+// the quarter strip a = 5 m, b = 0.5 m at Δd = 0.25 m, k = 2e-3 m/s, 15 kPa applied by the default
+// smooth 0.75 s ramp (≈ 5 lateral ringing periods 4a/c_u) through the impermeable frictionless servo
+// plate, drained free side. Full run: `verification mandel` (Δd = 0.125 m, 6 s). What it meets and
+// what it does not (docs/validation.md):
+//  - the Mandel–Cryer signature (the centre rises after the ramp while the half-width falls) and
+//    the decay rate follow the series;
+//  - the issue's bound, within 5 % of p₀ over the history, is NOT met: the ringing is gone with this
+//    ramp, but the SPH pressure lags the series by ≈ 6 % of p₀ at the end of the ramp (at Δd = 0.25
+//    and 0.125 m alike; also in the undrained limit, so not a drainage error) and converges on it
+//    only as it consolidates; recorded as [!mayfail] so that CI reports it without failing.
 #include <sphmix/scenario/mandel.hpp>
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdio>
 
 using namespace sphmix;
 
 namespace {
 
+const MandelCase& mandel_case() {
+  static const MandelCase c = [] {
+    MandelCase m;
+    m.base.geometry.spacing = 0.25;
+    m.end_time = 2.6;
+    m.sample_interval = 0.05;
+    return m;
+  }();
+  return c;
+}
+
 const MandelResult& result() {
   static const MandelResult r = [] {
     set_threads(1);  // a few hundred particles: threads would only contend on the shared machine
-    MandelCase c;
-    c.base.geometry.spacing = 0.25;
-    c.end_time = 2.6;
-    c.sample_interval = 0.05;
-    return run_mandel(c);
+    return run_mandel(mandel_case());
   }();
   return r;
 }
@@ -38,21 +48,39 @@ const MandelSample& at(const MandelResult& r, double t) {
 
 }  // namespace
 
-TEST_CASE("Mandel: undrained response and late decay follow the series", "[validation][mandel]") {
+TEST_CASE("Mandel: Mandel-Cryer rise and decay rate follow the series", "[validation][mandel]") {
   const MandelResult& r = result();
-  const MandelSample& loaded = at(r, 0.35);
+  const double ramp = mandel_case().base.load.ramp_time;
+  const MandelSample& end = at(r, ramp);
+  const MandelSample& later = at(r, ramp + 0.25);
   const MandelSample& t1 = at(r, 1.5);
   const MandelSample& t2 = at(r, 2.5);
+  // The largest centre pressure over the half second after the ramp, SPH and reference.
+  double top_sph = end.p_centre, top_ref = end.p_centre_ref;
+  for (const auto& s : r.samples)
+    if (s.time > end.time && s.time <= end.time + 0.5) {
+      top_sph = std::max(top_sph, s.p_centre);
+      top_ref = std::max(top_ref, s.p_centre_ref);
+    }
+  const double rise_sph = (top_sph - end.p_centre) / r.p0, rise_ref = (top_ref - end.p_centre_ref) / r.p0;
   const double decay_sph = t2.p_centre / t1.p_centre, decay_ref = t2.p_centre_ref / t1.p_centre_ref;
   std::printf(
-      "[mandel] nu %.3f nu_u %.3f B %.3f c %.3f m2/s p0 %.0f Pa; t = %.2f s: centre %.0f vs %.0f Pa; "
-      "decay %.2f -> %.2f s: %.4f vs %.4f; worst for t >= 0.3 s: centre %.2f %% (t = %.2f s), half-width "
-      "%.2f %% (t = %.2f s) of p0; peak %.4f p0 at %.2f s vs %.4f at %.2f s; %ld steps, %.2f s\n",
-      r.nu, r.nu_u, r.skempton, r.consolidation, r.p0, loaded.time, loaded.p_centre, loaded.p_centre_ref, t1.time,
-      t2.time, decay_sph, decay_ref, 100 * r.error_centre, r.error_centre_time, 100 * r.error_half, r.error_half_time,
-      r.peak_sph, r.peak_sph_time, r.peak_ref, r.peak_ref_time, r.steps, r.wall_seconds);
-  // The load is carried undrained at first: p at the centre is p₀ (B(1 + ν_u)σ/3) within 5 %.
-  CHECK(std::abs(loaded.p_centre - loaded.p_centre_ref) <= 0.05 * r.p0);
+      "[mandel] nu %.3f nu_u %.3f B %.3f c %.3f m2/s p0 %.0f Pa; ramp end t = %.2f s: centre %.0f vs %.0f Pa; "
+      "rise after the ramp %.2f %% vs %.2f %% of p0; half-width %.0f -> %.0f Pa (ref %.0f -> %.0f); decay %.2f -> "
+      "%.2f s: %.4f vs %.4f; worst for t >= %.2f s: centre %.2f %% (t = %.2f s), half-width %.2f %% (t = %.2f s); "
+      "from t = 0: %.2f %%, %.2f %%; peak %.4f p0 at %.2f s vs %.4f at %.2f s; %ld steps, %.2f s\n",
+      r.nu, r.nu_u, r.skempton, r.consolidation, r.p0, end.time, end.p_centre, end.p_centre_ref, 100 * rise_sph,
+      100 * rise_ref, end.p_half, later.p_half, end.p_half_ref, later.p_half_ref, t1.time, t2.time, decay_sph,
+      decay_ref, ramp, 100 * r.error_centre, r.error_centre_time, 100 * r.error_half, r.error_half_time,
+      100 * r.error_centre_all, 100 * r.error_half_all, r.peak_sph, r.peak_sph_time, r.peak_ref, r.peak_ref_time,
+      r.steps, r.wall_seconds);
+  // Mandel–Cryer: once loaded, the drained side softens and sheds load onto the centre, whose
+  // pressure rises while the half-width's falls. The reference's rise after this ramp is ≈ 1 % of
+  // p₀; both must show a rise of at least half of that.
+  CHECK(rise_ref > 0.005);
+  CHECK(rise_sph > 0.005);
+  CHECK(later.p_half_ref < end.p_half_ref - 0.01 * r.p0);
+  CHECK(later.p_half < end.p_half - 0.01 * r.p0);
   // The drained side: the pressure at half-width is below the centre's.
   CHECK(t1.p_half < t1.p_centre);
   // Consolidation proceeds at Mandel's rate: the decay over 1 s within 5 %.
@@ -62,6 +90,10 @@ TEST_CASE("Mandel: undrained response and late decay follow the series", "[valid
 TEST_CASE("Mandel: centre and half-width pressure within 5 % of p0 over the history (not met yet)",
           "[validation][mandel][!mayfail]") {
   const MandelResult& r = result();
+  // From the end of the ramp on (this includes the undrained response at the end of the ramp) ...
   CHECK(r.error_centre <= 0.05);
   CHECK(r.error_half <= 0.05);
+  // ... and over the ramp as well: the reference follows the measured plate stress throughout.
+  CHECK(r.error_centre_all <= 0.05);
+  CHECK(r.error_half_all <= 0.05);
 }

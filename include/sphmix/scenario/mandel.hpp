@@ -42,21 +42,24 @@ struct MandelCase {
   /// geometry.width = a (half-width), geometry.height = b (half-height).
   ///
   /// Default: the paper's skeleton and water with k = 2e-3 m/s, a = 5 m, b = 0.5 m,
-  /// Δd = 0.125 m, σ = 15 kPa applied over 0.3 s by a smooth ramp: c = 2.56 m²/s, a²/c = 9.8 s,
-  /// against a lateral ringing period 4a/c_u ≈ 0.15 s — the ramp spans two periods, so the
-  /// strip is loaded quasi-statically (see start_undrained for what a sudden load does).
+  /// Δd = 0.125 m, σ = 15 kPa applied over 0.75 s by a smooth ramp: c = 2.56 m²/s, a²/c = 9.8 s,
+  /// against a lateral ringing period 4a/c_u ≈ 0.15 s. The ramp spans ≈ 5 ringing periods (26
+  /// transits a/c_u), which leaves ±0.5 % of p₀ of ringing instead of ±5 % after a 0.3 s ramp;
+  /// it is still short enough for the Mandel–Cryer rise of the centre after the ramp to show
+  /// (a 1 s ramp absorbs it: the reference peaks at the end of the ramp). See start_undrained
+  /// for what a sudden load does.
   ConsolidationScenario base = [] {
     ConsolidationScenario s;
     s.geometry.width = 5.0;
     s.geometry.height = 0.5;
     s.geometry.spacing = 0.125;
     s.soil.conductivity = 2e-3;
-    s.load.ramp_time = 0.3;
+    s.load.ramp_time = 0.75;
     return s;
   }();
   double end_time = 6.0;          ///< simulated time [s]
   double sample_interval = 0.01;  ///< time between samples of the probes [s]
-  double compare_from = 0.3;      ///< the error is taken over t ≥ this [s] (default: the end of the ramp)
+  double compare_from = 0.75;     ///< the error is taken over t ≥ this [s] (default: the end of the ramp)
   /// The ramp of load.ramp_time is σ(1 − cos(πt/T))/2 (no kink at either end, so it excites
   /// the lateral ringing far less than a linear ramp); false: linear.
   bool smooth_ramp = true;
@@ -103,6 +106,9 @@ struct MandelResult {
   std::vector<MandelSample> samples;
   double error_centre = 0, error_half = 0;  ///< max |p − p_ref|/p₀ for t ≥ compare_from
   double error_centre_time = 0, error_half_time = 0;
+  /// The same over the whole history, the ramp included (the reference follows the measured
+  /// stress during the ramp too, so this is a fair comparison as well).
+  double error_centre_all = 0, error_half_all = 0;
   double peak_sph = 0, peak_sph_time = 0;    ///< max of the SPH centre pressure / p₀, and when
   double peak_ref = 0, peak_ref_time = 0;    ///< the same of the reference (measured load)
   double peak_step = 0, peak_step_time = 0;  ///< the step-load series' peak / p₀ and time
@@ -213,9 +219,11 @@ inline MandelResult run_mandel(const MandelCase& c, const std::function<void(dou
   }
   r.removed_water = box.removed_water_mass();
   for (auto& smp : r.samples) {
+    const double ec = std::abs(smp.p_centre - smp.p_centre_ref) / r.p0;
+    const double eh = std::abs(smp.p_half - smp.p_half_ref) / r.p0;
+    r.error_centre_all = std::max(r.error_centre_all, ec);
+    r.error_half_all = std::max(r.error_half_all, eh);
     if (smp.time >= c.compare_from - eps) {
-      const double ec = std::abs(smp.p_centre - smp.p_centre_ref) / r.p0;
-      const double eh = std::abs(smp.p_half - smp.p_half_ref) / r.p0;
       if (ec > r.error_centre) {
         r.error_centre = ec;
         r.error_centre_time = smp.time;

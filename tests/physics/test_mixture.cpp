@@ -274,3 +274,101 @@ TEST_CASE("a compression pulse in dry soil travels at sqrt(M / rho_s)", "[physic
   INFO("measured " << speed << " m/s, theory " << c << " m/s");
   CHECK(std::abs(speed - c) <= 0.02 * c);
 }
+
+namespace {
+// The pore-pressure coupling alone, no boundary handler: accelerations are its forces only.
+using CouplingOnly = SteppingPolicy<Boundaries<>, terms::PorePressureCoupling>;
+
+struct CouplingBalance {
+  double soil_error = 0;   // max |f_i/V_i + (1 − n)∇p| over interior soil [Pa/m]
+  double water_error = 0;  // max |f_a/V_a − (1 − n)∇p| over interior water [Pa/m]
+  double expected = 0;     // |(1 − n)∇p| [Pa/m]
+  double net = 0;          // |Σ of all forces| [N/m or N]
+  double gross = 0;        // Σ |forces|
+  index_t interior_soil = 0, interior_water = 0;
+};
+
+// Soil and water lattices offset by `offset` (in spacings), water pressure p = p0 + G·x. Both
+// phases have the volume Δd^D (the water mass follows its density), so that the cross-phase
+// corrections C_i and C_a of the two uniform lattices agree and the coupling is exact for the
+// linear p: −(1 − n)G per unit volume on the soil, +(1 − n)G on the water.
+template <int D>
+CouplingBalance coupling_balance(const Vec<D, double>& offset, const Vec<D, double>& grad_p) {
+  const double dd = 0.25;
+  const double side = 16 * dd;
+  auto m = make_mixture<D>(dd, 97.5, 1e-2, box<D>(Vec<D, double>::Constant(side), dd));
+  const double p0 = 2000;
+  const double vol = std::pow(dd, D);
+  for (index_t a = 0; a < m.water.owned_size(); ++a) {
+    auto& x = m.water.template get<field::Position>(a);
+    x += dd * offset;
+    const double p = p0 + grad_p.dot(x);
+    m.water.template get<field::Density>(a) = kN0 * m.water_eos.density(p);
+    m.water.template get<field::Mass>(a) = m.water.template get<field::Density>(a) * vol;
+  }
+  CouplingOnly step;
+  step.evaluate(m);
+  // Interior: every neighbour of the other phase is present, and so are the neighbours of
+  // those neighbours (their p̄ and C enter the pairs).
+  const double margin = 2 * m.kernel.support_radius() + dd;
+  auto interior = [&](const Vec<D, double>& x) {
+    return (x.array() > margin).all() && (x.array() < side - margin).all();
+  };
+  CouplingBalance r;
+  const Vec<D, double> expected = (1 - kN0) * grad_p;
+  r.expected = expected.norm();
+  Vec<D, double> net = Vec<D, double>::Zero();
+  for (index_t i = 0; i < m.soil.owned_size(); ++i) {
+    const Vec<D, double> f = m.soil.template get<field::Mass>(i) * m.soil_acc[i];
+    net += f;
+    r.gross += f.norm();
+    if (!interior(m.soil.template get<field::Position>(i))) continue;
+    REQUIRE(m.soil_volume[i] == Approx(vol).epsilon(1e-12));
+    r.soil_error = std::max(r.soil_error, (f / m.soil_volume[i] + expected).norm());
+    ++r.interior_soil;
+  }
+  for (index_t a = 0; a < m.water.owned_size(); ++a) {
+    const Vec<D, double> f = m.water.template get<field::Mass>(a) * m.water_acc[a];
+    net += f;
+    r.gross += f.norm();
+    if (!interior(m.water.template get<field::Position>(a))) continue;
+    r.water_error = std::max(r.water_error, (f / m.water_volume[a] - expected).norm());
+    ++r.interior_water;
+  }
+  r.net = net.norm();
+  return r;
+}
+
+template <int D>
+void check_coupling_balance(const Vec<D, double>& offset, const Vec<D, double>& grad_p) {
+  const CouplingBalance r = coupling_balance<D>(offset, grad_p);
+  INFO("offset " << offset.transpose() << " Δd: soil error " << r.soil_error << ", water error " << r.water_error
+                 << " against (1 - n)|grad p| = " << r.expected << " Pa/m (" << r.interior_soil << " soil, "
+                 << r.interior_water << " water interior); net force " << r.net << " of " << r.gross);
+  REQUIRE(r.interior_soil > 0);
+  REQUIRE(r.interior_water > 0);
+  // Exact up to round-off: the pressures are ~2e3 Pa and the force a difference of them over Δd.
+  CHECK(r.soil_error <= 1e-9 * r.expected);
+  CHECK(r.water_error <= 1e-9 * r.expected);
+  // Each pair is evaluated with the same bits from both sides: momentum to round-off.
+  CHECK(r.net <= 1e-13 * r.gross);
+}
+}  // namespace
+
+TEST_CASE("pore-pressure coupling is exact for a linear pressure at any offset of the lattices",
+          "[physics][coupling]") {
+  // Own-phase corrections and a Shepard p̄ (the earlier form) are off by several per cent at
+  // these offsets: the cross moment of Wendland C2, h = 1.2 Δd, is 0.964 at no offset and
+  // 1.047 at 0.5 Δd, and a Shepard p̄ lags the linear field by G·r̂.
+  SECTION("2-D, no offset") { check_coupling_balance<2>(Vec<2, double>(0.0, 0.0), Vec<2, double>(300.0, -1000.0)); }
+  SECTION("2-D, offset 0.3 Δd along the gradient") {
+    check_coupling_balance<2>(Vec<2, double>(0.0, 0.3), Vec<2, double>(0.0, -1000.0));
+  }
+  SECTION("2-D, oblique offset (0.3, 0.17) Δd") {
+    check_coupling_balance<2>(Vec<2, double>(0.3, 0.17), Vec<2, double>(300.0, -1000.0));
+  }
+  SECTION("2-D, offset 0.5 Δd") { check_coupling_balance<2>(Vec<2, double>(0.5, 0.5), Vec<2, double>(300.0, -1000.0)); }
+  SECTION("3-D, oblique offset") {
+    check_coupling_balance<3>(Vec<3, double>(0.3, 0.17, 0.41), Vec<3, double>(300.0, -1000.0, 200.0));
+  }
+}

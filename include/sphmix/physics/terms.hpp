@@ -365,36 +365,65 @@ struct SoilArtificialStress {
 };
 
 /// Pore-pressure interaction between the phases as one soil–water pair force,
-///   F_{i←a} = −(1 − n_i) V_i V_a (p_a − p̄_i) ∇̃_i W_ia  (∇̃ with ½(L_i + L_a)),  F_{a←i} = −F_{i←a},
-/// p̄_i the water pressure interpolated at soil particle i. Summed at a soil particle it is
-/// −(1 − n)∇p (eq. 14, second term); summed at a water particle it is the local reaction
-/// +(1 − n)∇p, so that with WaterPressureGradient's −∇p the water feels −n∇p, as eq. 8's
-/// −∇(np) + p∇n does. The pair is each other's reaction: momentum is conserved exactly.
+///   F_{i←a} = −(1 − n_i) V_i V_a (p_a − p̄_i) ½(C_i + C_a) ∇_i W_ia,  F_{a←i} = −F_{i←a},
+/// with the cross-phase corrections C (Mixture::update_cross_corrections) and p̄_i the water
+/// pressure at soil particle i from a first-order (kernel-weighted least-squares) fit of its
+/// water neighbours. Summed at a soil particle it is −(1 − n)∇p (eq. 14, second term); summed
+/// at a water particle it is the local reaction +(1 − n)∇p, so that with
+/// WaterPressureGradient's −∇p the water feels −n∇p, as eq. 8's −∇(np) + p∇n does. Both are
+/// exact for a linear pressure wherever the lattices are uniform, whatever their offset (C_i
+/// and C_a then agree; the own-phase L did not: the flux of a seeping column fell as the water
+/// moved through the skeleton). The pair is each other's reaction: momentum is conserved
+/// exactly.
 struct PorePressureCoupling {
   static constexpr const char* name = "pore pressure coupling";
   template <class M>
   void accumulate(M& m) const {
     using T = typename M::scalar_type;
+    using vec = typename M::vec;
+    using mat = typename M::mat;
     const auto& ns = m.soil.template get<field::Porosity>();
     const auto& ms = m.soil.template get<field::Mass>();
     const auto& mw = m.water.template get<field::Mass>();
     const auto& p = m.water.template get<field::Pressure>();
-    // Water pressure at the soil particles (Shepard), so that the pair force is written in
-    // difference form, p_a − p̄_i: it then vanishes exactly for a uniform pressure whatever the
-    // offset between the two lattices. (Without it, Σ_a V_a ∇W_ia — the gradient of the
-    // water's kernel sum at i, which oscillates with the relative offset of the phases — times
-    // p acts as a spurious interphase force of order p·0.1/Δd, growing with resolution.)
+    m.update_cross_corrections();
+    // Water pressure at the soil particles, so that the pair force is written in difference
+    // form, p_a − p̄_i: it then vanishes exactly for a uniform pressure whatever the offset
+    // between the two lattices. (Without it, Σ_a V_a ∇W_ia — the gradient of the water's
+    // kernel sum at i, which oscillates with the relative offset of the phases — times p acts
+    // as a spurious interphase force of order p·0.1/Δd, growing with resolution.) First order,
+    // p̄_i = p̂ − ĝ·r̂ (weights V_a W_ia; r = x_a − x_i, r̂ and p̂ their weighted means, ĝ the
+    // weighted least-squares gradient), so that p_a − p̄_i is ∇p·(x_a − x_i) for a linear p:
+    // a Shepard p̄_i is off by ∇p·r̂, which is not zero once the lattices are offset and which
+    // the corrected gradient turns into a force. Shepard where the neighbours do not span the
+    // space (nearly collinear or too few).
     const index_t ns_owned = m.soil.owned_size();
     std::vector<T>& pbar = pbar_;
     pbar.assign(ns_owned, T(0));
     parallel_for(ns_owned, [&](index_t i) {
-      T sum = T(0), wsum = T(0);
+      T wsum = T(0), psum = T(0);
+      vec rsum = vec::Zero(), prsum = vec::Zero();
+      mat rrsum = mat::Zero();
       m.soil_water.for_each(i, [&](const auto& pr) {
         const T w = m.water_volume[pr.j] * pr.w;
-        sum += w * p[pr.j];
+        const T wp = w * p[pr.j];
         wsum += w;
+        psum += wp;
+        rsum.noalias() -= w * pr.xij;
+        prsum.noalias() -= wp * pr.xij;
+        rrsum.noalias() += w * pr.xij * pr.xij.transpose();
       });
-      pbar[i] = wsum > T(0) ? sum / wsum : T(0);
+      if (wsum <= T(0)) return;
+      const T pm = psum / wsum;
+      const vec rm = rsum / wsum;
+      const mat cov = rrsum / wsum - rm * rm.transpose();
+      const T scale = cov.trace() / T(M::dim);
+      if (!(scale > T(0)) || cov.determinant() <= T(1e-3) * std::pow(scale, M::dim)) {
+        pbar[i] = pm;
+        return;
+      }
+      const vec g = cov.inverse() * (prsum / wsum - pm * rm);
+      pbar[i] = pm - g.dot(rm);
     });
     // Soil ghosts see the water ghosts' pressure field: the same hydrostatic extrapolation,
     // and a sign change through each drained (permeable) wall.
@@ -415,8 +444,8 @@ struct PorePressureCoupling {
     // Pair force on soil i from water a, written once and used from both sides.
     // ∇_i W_ia from the soil side is −∇_a W_ai from the water side, exactly (negation).
     auto pair = [&](index_t i, index_t a, const typename M::vec& grad_ia) {
-      const typename M::vec g = T(0.5) * (m.soil_correction[i] + m.water_correction[a]) * grad_ia;
-      return typename M::vec(-(T(1) - ns[i]) * m.soil_volume[i] * m.water_volume[a] * (p[a] - pbar[i]) * g);
+      const vec g = T(0.5) * (m.soil_cross_correction[i] + m.water_cross_correction[a]) * grad_ia;
+      return vec(-(T(1) - ns[i]) * m.soil_volume[i] * m.water_volume[a] * (p[a] - pbar[i]) * g);
     };
     parallel_for(ns_owned, [&](index_t i) {
       typename M::vec f = M::vec::Zero();

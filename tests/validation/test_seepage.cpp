@@ -3,11 +3,10 @@
 // at p_b = p_hydrostatic(H) + γ_w i H and drained at the water table through a second one (p = 0).
 //  - Head difference, i = 0.5: the flow is steady after ≈ 0.1 s (consolidation time 4H²/(π²c_v)
 //    ≈ 0.03 s); q = n(v_f − v_s) is within 2 % of k i over 0.2–0.3 s and p is linear.
-//  - NOT met, [!mayfail]: the flux does not stay there. As the water moves through the skeleton
-//    (w = k i/n = 0.015 m/s), the offset between the two lattices grows, and the pore-pressure
-//    coupling's kernel correction (from each phase's own moments) misjudges the cross-phase
-//    moment (+3.4 % at 0.2 Δd for Wendland C2, h = 1.2 Δd): the water's net force −n∇p is
-//    then too small and q falls (−19 % at 0.8 s, offset 0.2 Δd; docs/validation.md).
+//  - The flux holds while the water moves on through the skeleton (0.8 s, offset ≈ 0.2 Δd of
+//    the two lattices): the pore-pressure coupling uses cross-phase kernel corrections and a
+//    first-order p̄, exact for a linear pressure at any offset (with the own-phase corrections
+//    it fell to 0.82 k i; docs/validation.md).
 //  - Heave: i swept from 0.9 i_c to 1.15 i_c (0.33 i_c/s); the base effective stress reaches
 //    zero within 5 % of i_c = (1 − n)(ρ̃_s − ρ̃_f)/ρ̃_f, and the skeleton then lifts off.
 //  - FALLBACK, a different check (not the head-difference test): a periodic box with a held
@@ -42,8 +41,8 @@ TEST_CASE("Darcy seepage under a head difference: steady flux k i and a linear p
   CHECK_FALSE(r.heaved());
 }
 
-TEST_CASE("Darcy seepage: the flux holds while the water moves through the skeleton (known defect)",
-          "[validation][seepage][!mayfail]") {
+TEST_CASE("Darcy seepage: the flux holds while the water moves through the skeleton",
+          "[validation][seepage]") {
   set_threads(1);
   SeepageCase c;
   c.end_time = 0.8;

@@ -398,8 +398,13 @@ struct PorePressureCoupling {
     // the corrected gradient turns into a force. Shepard where the neighbours do not span the
     // space (nearly collinear or too few).
     const index_t ns_owned = m.soil.owned_size();
+    const T rho0 = m.water_eos.reference_density();
     std::vector<T>& pbar = pbar_;
     pbar.assign(ns_owned, T(0));
+    // The fitted gradient, for soil ghosts through planes the water does not see (below);
+    // hydrostatic where there is no fit.
+    auto& gbar = m.scratch.vec_a;
+    gbar.assign(ns_owned, vec(rho0 * m.params.gravity));
     parallel_for(ns_owned, [&](index_t i) {
       T wsum = T(0), psum = T(0);
       vec rsum = vec::Zero(), prsum = vec::Zero();
@@ -422,13 +427,18 @@ struct PorePressureCoupling {
         pbar[i] = pm;
         return;
       }
-      const vec g = cov.inverse() * (prsum / wsum - pm * rm);
-      pbar[i] = pm - g.dot(rm);
+      gbar[i] = cov.inverse() * (prsum / wsum - pm * rm);
+      pbar[i] = pm - gbar[i].dot(rm);
     });
     // Soil ghosts see the water ghosts' pressure field: the same hydrostatic extrapolation,
-    // and a sign change through each drained (permeable) wall.
+    // and a sign change through each drained (permeable) wall. Through a plane that mirrors
+    // the soil only (no water ghost carries its bit: the water there is real and flows
+    // through, e.g. a screen over a reservoir), the pressure continues linearly with the
+    // source's fitted gradient instead: a hydrostatic shift there leaves out the seepage
+    // gradient, γ_w i per unit length, and the water next to the plane is pushed by it.
     const auto& xs = m.soil.template get<field::Position>();
-    const T rho0 = m.water_eos.reference_density();
+    unsigned water_planes = 0;
+    for (const unsigned bits : m.water_halo.planes) water_planes |= bits;
     pbar.resize(m.soil.size());
     for (std::size_t k = 0; k < m.soil_halo.source.size(); ++k) {
       const index_t g = ns_owned + k;
@@ -437,7 +447,9 @@ struct PorePressureCoupling {
       // Periodic images (no wall plane) are the same water: no extrapolation. Through a
       // drained wall the water ghosts take −p (no hydrostatic shift), so the same here.
       const bool shifted = m.soil_halo.planes[k] != 0 && flips == 0;
-      const T shift = shifted ? rho0 * m.params.gravity.dot(xs[g] - xs[src]) : T(0);
+      const bool soil_only = (m.soil_halo.planes[k] & ~water_planes) != 0u;
+      const vec slope = soil_only ? gbar[src] : vec(rho0 * m.params.gravity);
+      const T shift = shifted ? slope.dot(xs[g] - xs[src]) : T(0);
       const T base = pbar[src] + shift;
       pbar[g] = (flips % 2 == 0) ? base : -base;
     }

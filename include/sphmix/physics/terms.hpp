@@ -365,16 +365,19 @@ struct SoilArtificialStress {
 };
 
 /// Pore-pressure interaction between the phases as one soil–water pair force,
-///   F_{i←a} = −(1 − n_i) V_i V_a (p_a − p̄_i) ½(C_i + C_a) ∇_i W_ia,  F_{a←i} = −F_{i←a},
-/// with the cross-phase corrections C (Mixture::update_cross_corrections) and p̄_i the water
+///   F_{i←a} = −(1 − n_i) V_i V_a (p_a − p̄_i) C_i ∇_i W_ia,  F_{a←i} = −F_{i←a},
+/// with the soil's cross-phase correction C_i (Mixture::update_cross_corrections) and p̄_i the water
 /// pressure at soil particle i from a first-order (kernel-weighted least-squares) fit of its
 /// water neighbours. Summed at a soil particle it is −(1 − n)∇p (eq. 14, second term); summed
 /// at a water particle it is the local reaction +(1 − n)∇p, so that with
 /// WaterPressureGradient's −∇p the water feels −n∇p, as eq. 8's −∇(np) + p∇n does. Both are
-/// exact for a linear pressure wherever the lattices are uniform, whatever their offset (C_i
-/// and C_a then agree; the own-phase L did not: the flux of a seeping column fell as the water
-/// moved through the skeleton). The pair is each other's reaction: momentum is conserved
-/// exactly.
+/// exact for a linear pressure wherever the lattices are uniform, whatever their offset (C_a
+/// then equals C_i; the own-phase L did not: the flux of a seeping column fell as the water
+/// moved through the skeleton). C_i alone rather than ½(C_i + C_a): the soil side stays exact
+/// where the water's soil support is truncated (a free drained side, the soil's edge), where
+/// C_a is far from C_i and the average misjudged the soil's force (Mandel's undrained
+/// pressure 5.3 % of p₀ off instead of 4.0 %). The pair is each other's reaction: momentum is
+/// conserved exactly.
 struct PorePressureCoupling {
   static constexpr const char* name = "pore pressure coupling";
   template <class M>
@@ -456,7 +459,7 @@ struct PorePressureCoupling {
     // Pair force on soil i from water a, written once and used from both sides.
     // ∇_i W_ia from the soil side is −∇_a W_ai from the water side, exactly (negation).
     auto pair = [&](index_t i, index_t a, const typename M::vec& grad_ia) {
-      const vec g = T(0.5) * (m.soil_cross_correction[i] + m.water_cross_correction[a]) * grad_ia;
+      const vec g = m.soil_cross_correction[i] * grad_ia;
       return vec(-(T(1) - ns[i]) * m.soil_volume[i] * m.water_volume[a] * (p[a] - pbar[i]) * g);
     };
     parallel_for(ns_owned, [&](index_t i) {

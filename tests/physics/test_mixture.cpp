@@ -289,8 +289,8 @@ struct CouplingBalance {
 };
 
 // Soil and water lattices offset by `offset` (in spacings), water pressure p = p0 + G·x. Both
-// phases have the volume Δd^D (the water mass follows its density), so that the cross-phase
-// corrections C_i and C_a of the two uniform lattices agree and the coupling is exact for the
+// phases have the volume Δd^D (the water mass follows its density), so that the soil's cross-phase
+// correction C_i is also the inverse of the water's moment over its soil neighbours and the coupling is exact for the
 // linear p: −(1 − n)G per unit volume on the soil, +(1 − n)G on the water.
 template <int D>
 CouplingBalance coupling_balance(const Vec<D, double>& offset, const Vec<D, double>& grad_p) {

@@ -83,9 +83,9 @@ struct Mixture {
   PairList<Dim, T> soil_soil, water_water, soil_water, water_soil;
   std::vector<T> soil_volume, water_volume;            ///< m/ρ, owned + halo
   std::vector<mat> soil_correction, water_correction;  ///< L_i, owned + halo
-  /// Cross-phase corrections C (update_cross_corrections), owned + halo: C_i from soil i's
-  /// water neighbours, C_a from water a's soil neighbours.
-  std::vector<mat> soil_cross_correction, water_cross_correction;
+  /// Cross-phase correction C_i from soil i's water neighbours (update_cross_corrections),
+  /// owned + halo.
+  std::vector<mat> soil_cross_correction;
   std::vector<Mat3<T>> soil_vel_grad;                  ///< corrected ∇v_s (3 × 3), owned
   std::vector<mat> water_vel_grad;                     ///< corrected ∇v_f, owned
   std::vector<T> soil_div, water_div;                  ///< corrected ∇·v, owned
@@ -297,29 +297,23 @@ struct Mixture {
     extend_to_halo(water_correction, nw, water_halo);
   }
 
-  /// Kernel-gradient corrections between the phases, C_i = [Σ_a V_a ∇_i W_ia ⊗ (x_a − x_i)]⁻¹
-  /// over soil i's water neighbours (halo water included) and C_a likewise over water a's soil
-  /// neighbours (identity where near-singular, e.g. no neighbours of the other phase). The own-
-  /// phase L equals them only while the two lattices coincide; once the water has moved by a
-  /// fraction of Δd through the skeleton the cross moment departs from the identity by several
-  /// per cent (it oscillates with the offset), and a pair force corrected with L then misjudges
-  /// the gradient it stands for. Halo copies take their source's, rotated.
+  /// Kernel-gradient correction between the phases, C_i = [Σ_a V_a ∇_i W_ia ⊗ (x_a − x_i)]⁻¹
+  /// over soil i's water neighbours (halo water included; identity where near-singular, e.g.
+  /// no water within reach). The own-phase L equals it only while the two lattices coincide;
+  /// once the water has moved by a fraction of Δd through the skeleton the cross moment departs
+  /// from the own one by several per cent (it oscillates with the offset), and a pair force
+  /// corrected with L then misjudges the gradient it stands for. Halo copies take their
+  /// source's, rotated. (The water's C_a from its soil neighbours equals C_i on uniform
+  /// lattices; PorePressureCoupling needs C_i only.)
   void update_cross_corrections() {
     const index_t ns = soil.owned_size();
-    const index_t nw = water.owned_size();
     soil_cross_correction.resize(ns);
-    water_cross_correction.resize(nw);
-    auto cross = [](const PairList<Dim, T>& pairs, const std::vector<T>& vol, index_t n, std::vector<mat>& out) {
-      parallel_for(n, [&](index_t i) {
-        mat moment = mat::Zero();
-        pairs.for_each(i, [&](const auto& pr) { moment.noalias() -= vol[pr.j] * pr.grad() * pr.xij.transpose(); });
-        out[i] = std::abs(moment.determinant()) > T(1e-3) ? mat(moment.inverse()) : mat(mat::Identity());
-      });
-    };
-    cross(soil_water, water_volume, ns, soil_cross_correction);
-    cross(water_soil, soil_volume, nw, water_cross_correction);
+    parallel_for(ns, [&](index_t i) {
+      mat moment = mat::Zero();
+      soil_water.for_each(i, [&](const auto& pr) { moment.noalias() -= water_volume[pr.j] * pr.grad() * pr.xij.transpose(); });
+      soil_cross_correction[i] = std::abs(moment.determinant()) > T(1e-3) ? mat(moment.inverse()) : mat(mat::Identity());
+    });
     extend_to_halo(soil_cross_correction, ns, soil_halo);
-    extend_to_halo(water_cross_correction, nw, water_halo);
   }
 };
 

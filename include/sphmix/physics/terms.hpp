@@ -433,40 +433,83 @@ struct SoilArtificialStress {
 };
 
 /// Pore-pressure interaction between the phases as one soil–water pair force,
-///   F_{i←a} = −(1 − n_i) V_i V_a (p_a − p̄_i) ∇̃_i W_ia  (∇̃ with ½(L_i + L_a)),  F_{a←i} = −F_{i←a},
-/// p̄_i the water pressure interpolated at soil particle i. Summed at a soil particle it is
-/// −(1 − n)∇p (eq. 14, second term); summed at a water particle it is the local reaction
-/// +(1 − n)∇p, so that with WaterPressureGradient's −∇p the water feels −n∇p, as eq. 8's
-/// −∇(np) + p∇n does. The pair is each other's reaction: momentum is conserved exactly.
+///   F_{i←a} = −(1 − n_i) V_i V_a (p_a − p̄_i) C_i ∇_i W_ia,  F_{a←i} = −F_{i←a},
+/// with the soil's cross-phase correction C_i (Mixture::update_cross_corrections) and p̄_i the water
+/// pressure at soil particle i from a first-order (kernel-weighted least-squares) fit of its
+/// water neighbours. Summed at a soil particle it is −(1 − n)∇p (eq. 14, second term); summed
+/// at a water particle it is the local reaction +(1 − n)∇p, so that with
+/// WaterPressureGradient's −∇p the water feels −n∇p, as eq. 8's −∇(np) + p∇n does. Both are
+/// exact for a linear pressure wherever the lattices are uniform, whatever their offset (C_a
+/// then equals C_i; the own-phase L did not: the flux of a seeping column fell as the water
+/// moved through the skeleton). C_i alone rather than ½(C_i + C_a): the soil side stays exact
+/// where the water's soil support is truncated (a free drained side, the soil's edge), where
+/// C_a is far from C_i and the average misjudged the soil's force (Mandel's undrained
+/// pressure 5.3 % of p₀ off instead of 4.0 %). The pair is each other's reaction: momentum is
+/// conserved exactly.
 struct PorePressureCoupling {
   static constexpr const char* name = "pore pressure coupling";
   template <class M>
   void accumulate(M& m) const {
     using T = typename M::scalar_type;
+    using vec = typename M::vec;
+    using mat = typename M::mat;
     const auto& ns = m.soil.template get<field::Porosity>();
     const auto& ms = m.soil.template get<field::Mass>();
     const auto& mw = m.water.template get<field::Mass>();
     const auto& p = m.water.template get<field::Pressure>();
-    // Water pressure at the soil particles (Shepard), so that the pair force is written in
-    // difference form, p_a − p̄_i: it then vanishes exactly for a uniform pressure whatever the
-    // offset between the two lattices. (Without it, Σ_a V_a ∇W_ia — the gradient of the
-    // water's kernel sum at i, which oscillates with the relative offset of the phases — times
-    // p acts as a spurious interphase force of order p·0.1/Δd, growing with resolution.)
+    m.update_cross_corrections();
+    // Water pressure at the soil particles, so that the pair force is written in difference
+    // form, p_a − p̄_i: it then vanishes exactly for a uniform pressure whatever the offset
+    // between the two lattices. (Without it, Σ_a V_a ∇W_ia — the gradient of the water's
+    // kernel sum at i, which oscillates with the relative offset of the phases — times p acts
+    // as a spurious interphase force of order p·0.1/Δd, growing with resolution.) First order,
+    // p̄_i = p̂ − ĝ·r̂ (weights V_a W_ia; r = x_a − x_i, r̂ and p̂ their weighted means, ĝ the
+    // weighted least-squares gradient), so that p_a − p̄_i is ∇p·(x_a − x_i) for a linear p:
+    // a Shepard p̄_i is off by ∇p·r̂, which is not zero once the lattices are offset and which
+    // the corrected gradient turns into a force. Shepard where the neighbours do not span the
+    // space (nearly collinear or too few).
     const index_t ns_owned = m.soil.owned_size();
+    const T rho0 = m.water_eos.reference_density();
     std::vector<T>& pbar = pbar_;
     pbar.assign(ns_owned, T(0));
+    // The fitted gradient, for soil ghosts through planes the water does not see (below);
+    // hydrostatic where there is no fit.
+    auto& gbar = m.scratch.vec_a;
+    gbar.assign(ns_owned, vec(rho0 * m.params.gravity));
     parallel_for(ns_owned, [&](index_t i) {
-      T sum = T(0), wsum = T(0);
+      T wsum = T(0), psum = T(0);
+      vec rsum = vec::Zero(), prsum = vec::Zero();
+      mat rrsum = mat::Zero();
       m.soil_water.for_each(i, [&](const auto& pr) {
         const T w = m.water_volume[pr.j] * pr.w;
-        sum += w * p[pr.j];
+        const T wp = w * p[pr.j];
         wsum += w;
+        psum += wp;
+        rsum.noalias() -= w * pr.xij;
+        prsum.noalias() -= wp * pr.xij;
+        rrsum.noalias() += w * pr.xij * pr.xij.transpose();
       });
-      pbar[i] = wsum > T(0) ? sum / wsum : T(0);
+      if (wsum <= T(0)) return;
+      const T pm = psum / wsum;
+      const vec rm = rsum / wsum;
+      const mat cov = rrsum / wsum - rm * rm.transpose();
+      const T scale = cov.trace() / T(M::dim);
+      if (!(scale > T(0)) || cov.determinant() <= T(1e-3) * std::pow(scale, M::dim)) {
+        pbar[i] = pm;
+        return;
+      }
+      gbar[i] = cov.inverse() * (prsum / wsum - pm * rm);
+      pbar[i] = pm - gbar[i].dot(rm);
     });
     // Soil ghosts see the water ghosts' pressure field: the same hydrostatic extrapolation,
-    // and a sign change through each drained (permeable) wall.
+    // and a sign change through each drained (permeable) wall. Through a plane that mirrors
+    // the soil only (no water ghost carries its bit: the water there is real and flows
+    // through, e.g. a screen over a reservoir), the pressure continues linearly with the
+    // source's fitted gradient instead: a hydrostatic shift there leaves out the seepage
+    // gradient, γ_w i per unit length, and the water next to the plane is pushed by it.
     const auto& xs = m.soil.template get<field::Position>();
+    unsigned water_planes = 0;
+    for (const unsigned bits : m.water_halo.planes) water_planes |= bits;
     pbar.resize(m.soil.size());
     for (std::size_t k = 0; k < m.soil_halo.source.size(); ++k) {
       const index_t g = ns_owned + k;
@@ -477,8 +520,11 @@ struct PorePressureCoupling {
       // The shift is MirrorWalls::hydrostatic_extrapolation's: dp = ρ̃(p) g·dx by the midpoint
       // rule, with the compressed water's density (ρ̃₀ made it 1 % short at 10 m depth).
       const bool shifted = m.soil_halo.planes[k] != 0 && flips == 0;
+      const bool soil_only = (m.soil_halo.planes[k] & ~water_planes) != 0u;
       T base = pbar[src];
-      if (shifted) {
+      if (shifted && soil_only) {
+        base += gbar[src].dot(xs[g] - xs[src]);
+      } else if (shifted) {
         const T gdx = m.params.gravity.dot(xs[g] - xs[src]);
         base += m.water_eos.density(base + T(0.5) * m.water_eos.density(base) * gdx) * gdx;
       }
@@ -487,8 +533,8 @@ struct PorePressureCoupling {
     // Pair force on soil i from water a, written once and used from both sides.
     // ∇_i W_ia from the soil side is −∇_a W_ai from the water side, exactly (negation).
     auto pair = [&](index_t i, index_t a, const typename M::vec& grad_ia) {
-      const typename M::vec g = T(0.5) * (m.soil_correction[i] + m.water_correction[a]) * grad_ia;
-      return typename M::vec(-(T(1) - ns[i]) * m.soil_volume[i] * m.water_volume[a] * (p[a] - pbar[i]) * g);
+      const vec g = m.soil_cross_correction[i] * grad_ia;
+      return vec(-(T(1) - ns[i]) * m.soil_volume[i] * m.water_volume[a] * (p[a] - pbar[i]) * g);
     };
     parallel_for(ns_owned, [&](index_t i) {
       typename M::vec f = M::vec::Zero();

@@ -224,10 +224,11 @@ int heave(const Common& c, const SeepageOptions&) {
   CsvWriter hist(out / "heave.csv", {"time_s", "gradient", "base_stress_pa", "lift_m", "flux_m_s"});
   for (const auto& x : r.history) hist.add_row({x.time, x.gradient, x.base_stress, x.lift, x.flux});
   hist.write();
-  std::printf("heave: i_c = %.4f; base stress reaches 0 at i = %.4f (%+.2f %% of i_c), lift-off (0.01 dd) at i = %.4f "
-              "(%+.2f %%); base stress at the sweep start %.1f Pa vs %.1f Pa\n",
-              r.i_c, r.onset_stress, 100 * (r.onset_stress / r.i_c - 1), r.onset_lift, 100 * (r.onset_lift / r.i_c - 1),
-              r.base_stress_start, r.base_stress_start_ref);
+  std::printf(
+      "heave: i_c = %.4f; base stress reaches 0 at i = %.4f (%+.2f %% of i_c), lift-off (0.01 dd) at i = %.4f "
+      "(%+.2f %%); base stress at the sweep start %.1f Pa vs %.1f Pa\n",
+      r.i_c, r.onset_stress, 100 * (r.onset_stress / r.i_c - 1), r.onset_lift, 100 * (r.onset_lift / r.i_c - 1),
+      r.base_stress_start, r.base_stress_start_ref);
   if (c.check && !(std::abs(r.onset_stress / r.i_c - 1) <= 0.05)) return kRunFailed;
   return 0;
 }
@@ -238,9 +239,10 @@ int body_force_darcy(const Common& c, const SeepageOptions& o) {
   seepage_materials(c, bc.base);
   bc.gradient = o.gradient;
   const BodyForceDarcyResult r = run_body_force_darcy(bc);
-  std::printf("FALLBACK (body force g i on the water, periodic box, held skeleton; not the head-difference test): "
-              "q = %.5e m/s vs k i = %.5e (%+.3f %%)\n",
-              r.flux, r.flux_ref, 100 * (r.flux / r.flux_ref - 1));
+  std::printf(
+      "FALLBACK (body force g i on the water, periodic box, held skeleton; not the head-difference test): "
+      "q = %.5e m/s vs k i = %.5e (%+.3f %%)\n",
+      r.flux, r.flux_ref, 100 * (r.flux / r.flux_ref - 1));
   if (c.check && std::abs(r.flux / r.flux_ref - 1) > 0.02) return kRunFailed;
   return 0;
 }
@@ -378,9 +380,8 @@ int mandel(const Common& c, const MandelOptions& o) {
       << "\nconsolidation_m2_s = " << r.consolidation << "\np0_pa = " << r.p0
       << "\ncompare_from_s = " << mc.compare_from << "\nerror_centre = " << r.error_centre
       << "\nerror_centre_time_s = " << r.error_centre_time << "\nerror_half = " << r.error_half
-      << "\nerror_half_time_s = " << r.error_half_time
-      << "\nerror_centre_from_start = " << r.error_centre_all << "\nerror_half_from_start = " << r.error_half_all
-      << "\npeak_sph_over_p0 = " << r.peak_sph
+      << "\nerror_half_time_s = " << r.error_half_time << "\nerror_centre_from_start = " << r.error_centre_all
+      << "\nerror_half_from_start = " << r.error_half_all << "\npeak_sph_over_p0 = " << r.peak_sph
       << "\npeak_sph_time_s = " << r.peak_sph_time << "\npeak_reference_over_p0 = " << r.peak_ref
       << "\npeak_reference_time_s = " << r.peak_ref_time << "\npeak_step_series_over_p0 = " << r.peak_step
       << "\npeak_step_series_time_s = " << r.peak_step_time << "\nremoved_water_kg_per_m = " << r.removed_water

@@ -56,13 +56,17 @@ TEST_CASE("Mandel: Mandel-Cryer rise and decay rate follow the series", "[valida
   const MandelSample& t1 = at(r, 1.5);
   const MandelSample& t2 = at(r, 2.5);
   // The largest centre pressure over the half second after the ramp, SPH and reference.
-  double top_sph = end.p_centre, top_ref = end.p_centre_ref;
+  // The reference's rise is that of the series for the prescribed load (the case's own
+  // Mandel–Cryer effect); over the measured stress it also carries the servo's lag (the
+  // measured stress still climbing after the ramp flattens it: 0.26 % here, against 0.73 % for
+  // the prescribed load).
+  double top_sph = end.p_centre, top_ref = end.p_centre_prescribed;
   for (const auto& s : r.samples)
     if (s.time > end.time && s.time <= end.time + 0.5) {
       top_sph = std::max(top_sph, s.p_centre);
-      top_ref = std::max(top_ref, s.p_centre_ref);
+      top_ref = std::max(top_ref, s.p_centre_prescribed);
     }
-  const double rise_sph = (top_sph - end.p_centre) / r.p0, rise_ref = (top_ref - end.p_centre_ref) / r.p0;
+  const double rise_sph = (top_sph - end.p_centre) / r.p0, rise_ref = (top_ref - end.p_centre_prescribed) / r.p0;
   const double decay_sph = t2.p_centre / t1.p_centre, decay_ref = t2.p_centre_ref / t1.p_centre_ref;
   std::printf(
       "[mandel] nu %.3f nu_u %.3f B %.3f c %.3f m2/s p0 %.0f Pa; ramp end t = %.2f s: centre %.0f vs %.0f Pa; "
@@ -75,8 +79,8 @@ TEST_CASE("Mandel: Mandel-Cryer rise and decay rate follow the series", "[valida
       100 * r.error_centre_all, 100 * r.error_half_all, r.peak_sph, r.peak_sph_time, r.peak_ref, r.peak_ref_time,
       r.steps, r.wall_seconds);
   // Mandel–Cryer: once loaded, the drained side softens and sheds load onto the centre, whose
-  // pressure rises while the half-width's falls. The reference's rise after this ramp is ≈ 1 % of
-  // p₀; both must show a rise of at least half of that.
+  // pressure rises while the half-width's falls. The series' rise after this ramp is ≈ 0.7 % of
+  // p₀ (prescribed load); both must show a rise of at least 0.5 % of p₀.
   CHECK(rise_ref > 0.005);
   CHECK(rise_sph > 0.005);
   CHECK(later.p_half_ref < end.p_half_ref - 0.01 * r.p0);

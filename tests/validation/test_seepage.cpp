@@ -28,7 +28,8 @@ TEST_CASE("Darcy seepage under a head difference: steady flux k i and a linear p
   c.average_over = 0.1;
   const SeepageResult r = run_seepage(c);
   std::printf("seepage: q/(k i) = %.4f, linearity %.2f %%, profile %.2f %%, slope %.4f, inflow %.4e, outflow %.4e\n",
-              r.flux / r.flux_ref, 100 * r.linearity_error, 100 * r.profile_error, r.profile_slope, r.inflow, r.outflow);
+              r.flux / r.flux_ref, 100 * r.linearity_error, 100 * r.profile_error, r.profile_slope, r.inflow,
+              r.outflow);
   CHECK(r.flux_ref == Approx(c.base.soil.conductivity * 0.5));
   CHECK(std::abs(r.flux / r.flux_ref - 1) <= 0.02);
   // Linear profile: the rows' excess pressure off its own least-squares line by ≤ 2 % of γ_w i H,
@@ -41,8 +42,7 @@ TEST_CASE("Darcy seepage under a head difference: steady flux k i and a linear p
   CHECK_FALSE(r.heaved());
 }
 
-TEST_CASE("Darcy seepage: the flux holds while the water moves through the skeleton",
-          "[validation][seepage]") {
+TEST_CASE("Darcy seepage: the flux holds while the water moves through the skeleton", "[validation][seepage]") {
   set_threads(1);
   SeepageCase c;
   c.end_time = 0.8;

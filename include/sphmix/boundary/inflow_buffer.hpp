@@ -53,11 +53,11 @@ class InflowBuffer {
   using vec = Vec<Dim, T>;
 
   struct Options {
-    vec point = vec::Zero();     ///< a point of the inflow plane [m]
-    vec normal = vec::UnitY();   ///< unit normal into the fluid
-    T spacing = T(0);            ///< lattice spacing Δd of the buffer [m]
-    int layers = 0;              ///< rows of buffer particles; 0: enough to cover the kernel support
-    T pressure = T(0);           ///< p_b on the plane [Pa]
+    vec point = vec::Zero();    ///< a point of the inflow plane [m]
+    vec normal = vec::UnitY();  ///< unit normal into the fluid
+    T spacing = T(0);           ///< lattice spacing Δd of the buffer [m]
+    int layers = 0;             ///< rows of buffer particles; 0: enough to cover the kernel support
+    T pressure = T(0);          ///< p_b on the plane [Pa]
   };
 
   explicit InflowBuffer(Options o) : o_(std::move(o)) {

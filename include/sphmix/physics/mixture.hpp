@@ -86,9 +86,9 @@ struct Mixture {
   /// Cross-phase correction C_i from soil i's water neighbours (update_cross_corrections),
   /// owned + halo.
   std::vector<mat> soil_cross_correction;
-  std::vector<Mat3<T>> soil_vel_grad;                  ///< corrected ∇v_s (3 × 3), owned
-  std::vector<mat> water_vel_grad;                     ///< corrected ∇v_f, owned
-  std::vector<T> soil_div, water_div;                  ///< corrected ∇·v, owned
+  std::vector<Mat3<T>> soil_vel_grad;  ///< corrected ∇v_s (3 × 3), owned
+  std::vector<mat> water_vel_grad;     ///< corrected ∇v_f, owned
+  std::vector<T> soil_div, water_div;  ///< corrected ∇·v, owned
 
   /// Workspace the terms borrow within one accumulate call (per-particle values of the current
   /// evaluation), kept here so that its capacity is reused instead of allocated every call.
@@ -310,8 +310,10 @@ struct Mixture {
     soil_cross_correction.resize(ns);
     parallel_for(ns, [&](index_t i) {
       mat moment = mat::Zero();
-      soil_water.for_each(i, [&](const auto& pr) { moment.noalias() -= water_volume[pr.j] * pr.grad() * pr.xij.transpose(); });
-      soil_cross_correction[i] = std::abs(moment.determinant()) > T(1e-3) ? mat(moment.inverse()) : mat(mat::Identity());
+      soil_water.for_each(
+          i, [&](const auto& pr) { moment.noalias() -= water_volume[pr.j] * pr.grad() * pr.xij.transpose(); });
+      soil_cross_correction[i] =
+          std::abs(moment.determinant()) > T(1e-3) ? mat(moment.inverse()) : mat(mat::Identity());
     });
     extend_to_halo(soil_cross_correction, ns, soil_halo);
   }

@@ -98,6 +98,9 @@ void set_mandel_undrained_state(M& m, double sigma, double p0, double nu_u) {
 struct MandelSample {
   double time, p_centre, p_half, plate_stress;  ///< [s], [Pa], [Pa], [Pa]
   double p_centre_ref = 0, p_half_ref = 0;      ///< Mandel, Duhamel over the measured stress [Pa]
+  /// Mandel at the centre for the PRESCRIBED load history (the plate's target): a property of
+  /// the case alone, independent of how the servo followed it [Pa].
+  double p_centre_prescribed = 0;
 };
 
 struct MandelResult {
@@ -198,6 +201,10 @@ inline MandelResult run_mandel(const MandelCase& c, const std::function<void(dou
   }
   // The reference over the measured stress, updated every step.
   verification::MandelDuhamel duhamel(ref, 0.0, sigma0, r.dt);
+  verification::MandelDuhamel prescribed(ref, 0.0, sigma0, r.dt);
+  const std::function<double(double)> target =
+      c.start_undrained ? std::function<double(double)>([&](double) { return s.load.stress; })
+                        : mandel_target(s.load.stress, s.load.ramp_time, c.smooth_ramp);
   const auto start = std::chrono::steady_clock::now();
   double next = c.sample_interval;
   const double eps = 1e-6 * r.dt;
@@ -209,10 +216,11 @@ inline MandelResult run_mandel(const MandelCase& c, const std::function<void(dou
     const double stress = plate.measured_stress();
     if (!std::isfinite(stress)) throw std::runtime_error("mandel: the run blew up (plate stress not finite)");
     duhamel.add(m.time, stress);
+    prescribed.add(m.time, target(m.time));
     if (m.time >= next - eps) {
       step.evaluate(m);
       const std::vector<double> p = probe_water_pressure(m, probes);
-      r.samples.push_back({m.time, p[0], p[1], stress, duhamel.p(0.0), duhamel.p(0.5 * a)});
+      r.samples.push_back({m.time, p[0], p[1], stress, duhamel.p(0.0), duhamel.p(0.5 * a), prescribed.p(0.0)});
       while (next <= m.time + eps) next += c.sample_interval;
     }
     if (progress) progress(m.time / c.end_time);

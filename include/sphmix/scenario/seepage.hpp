@@ -230,10 +230,9 @@ class SeepageColumn {
     InflowBuffer<2>::Options out = in;  // the water table: an open boundary at p = 0
     out.point = V(0, h);
     out.normal = V(0, -1);
-    return make_paper_step<Integrator>(
-        B(InflowBuffer<2>(in), InflowBuffer<2>(out), PhaseWalls<2>(planes, Slip::free),
-          GhostPlate<2>{Plate<2>(base), 1u << 3, true}),
-        s);
+    return make_paper_step<Integrator>(B(InflowBuffer<2>(in), InflowBuffer<2>(out), PhaseWalls<2>(planes, Slip::free),
+                                         GhostPlate<2>{Plate<2>(base), 1u << 3, true}),
+                                       s);
   }
 
   ConsolidationScenario s_;
@@ -366,10 +365,12 @@ struct HeaveSample {
 
 struct HeaveResult {
   double i_c = 0;
-  double onset_lift = std::numeric_limits<double>::quiet_NaN();    ///< i at lift-off (bottom row risen by lift_fraction Δd)
-  double onset_stress = std::numeric_limits<double>::quiet_NaN();  ///< i at which the base stress (mean over 0.02 s) reaches 0
-  double base_stress_start = 0;  ///< base stress at the start of the sweep [Pa]
-  double base_stress_start_ref = 0;  ///< (γ′ − γ_w i) H there
+  double onset_lift =
+      std::numeric_limits<double>::quiet_NaN();  ///< i at lift-off (bottom row risen by lift_fraction Δd)
+  double onset_stress =
+      std::numeric_limits<double>::quiet_NaN();  ///< i at which the base stress (mean over 0.02 s) reaches 0
+  double base_stress_start = 0;                  ///< base stress at the start of the sweep [Pa]
+  double base_stress_start_ref = 0;              ///< (γ′ − γ_w i) H there
   std::vector<HeaveSample> history;
   double wall_seconds = 0;
   double dt = 0;
@@ -460,8 +461,8 @@ struct BodyForceDarcyCase {
     s.numerics.gravity = 0;
     return s;
   }();
-  double gradient = 0.5;   ///< equivalent hydraulic gradient i: body force g i on the water
-  double end_time = 0.1;   ///< [s]
+  double gradient = 0.5;  ///< equivalent hydraulic gradient i: body force g i on the water
+  double end_time = 0.1;  ///< [s]
 };
 
 struct BodyForceDarcyResult {
@@ -484,8 +485,8 @@ BodyForceDarcyResult run_body_force_darcy(const BodyForceDarcyCase& c) {
   terms::WaterBodyForce force;
   force.acceleration = Vec<2, double>(0, m.params.gravity_for_darcy * c.gradient);
   using B = Boundaries<PeriodicBox<2>>;
-  auto step = make_paper_step<Integrator>(
-      B(PeriodicBox<2>(Vec<2, double>(0, 0), Vec<2, double>(w, h), {true, true})), s, force);
+  auto step = make_paper_step<Integrator>(B(PeriodicBox<2>(Vec<2, double>(0, 0), Vec<2, double>(w, h), {true, true})),
+                                          s, force);
   const double dt = step.time_step(m).dt;
   BodyForceDarcyResult r;
   while (m.time < c.end_time - 1e-9 * dt) {

@@ -49,6 +49,28 @@
 
 namespace sphmix {
 
+namespace detail {
+/// Removes the water particles that have passed a permeable water plane of `walls` by at least
+/// `removal` (they have left the body) and returns their mass.
+template <class M, class Walls, class T>
+T remove_passed_water(M& m, const Walls& walls, T removal) {
+  const auto& xw = m.water.template get<field::Position>();
+  const auto& mw = m.water.template get<field::Mass>();
+  T removed = T(0);
+  m.water.remove_if([&](index_t a) {
+    for (const auto& w : walls) {
+      if (!w.water || !w.plane.permeable) continue;
+      if ((xw[a] - w.plane.point).dot(w.plane.normal.normalized()) <= -removal) {
+        removed += mw[a];
+        return true;
+      }
+    }
+    return false;
+  });
+  return removed;
+}
+}  // namespace detail
+
 template <int Dim, Scalar T = double>
 struct PhasePlane {
   WallPlane<Dim, T> plane;  ///< position, inward normal, velocity; `permeable` = drained for water
@@ -133,20 +155,7 @@ class PhaseWalls {
   template <class M>
   void after_step(M& m, T) {
     if (removal_ <= T(0)) return;
-    const auto& xw = m.water.template get<field::Position>();
-    const auto& mw = m.water.template get<field::Mass>();
-    T removed = T(0);
-    m.water.remove_if([&](index_t a) {
-      for (const auto& w : planes_) {
-        if (!w.water || !w.plane.permeable) continue;
-        if ((xw[a] - w.plane.point).dot(w.plane.normal.normalized()) <= -removal_) {
-          removed += mw[a];
-          return true;
-        }
-      }
-      return false;
-    });
-    removed_ += removed;
+    removed_ += detail::remove_passed_water(m, planes_, removal_);
   }
 
  private:
@@ -298,20 +307,7 @@ class PhaseGhostBox {
   template <class M>
   void after_step(M& m, T dt) {
     for (auto& p : plates_) p.after_step(m, dt);
-    const auto& xw = m.water.template get<field::Position>();
-    const auto& mw = m.water.template get<field::Mass>();
-    T removed = T(0);
-    m.water.remove_if([&](index_t a) {
-      for (const auto& w : walls_) {
-        if (!w.water || !w.plane.permeable) continue;
-        if ((xw[a] - w.plane.point).dot(w.plane.normal.normalized()) <= -removal_) {
-          removed += mw[a];
-          return true;
-        }
-      }
-      return false;
-    });
-    removed_ += removed;
+    removed_ += detail::remove_passed_water(m, walls_, removal_);
   }
 
  private:

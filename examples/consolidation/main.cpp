@@ -163,7 +163,8 @@ void write_plots(const fs::path& dir, const ConsolidationScenario& s) {
     << "set ylabel 'settlement [mm]'\nplot 'history.csv' using 1:($3*1e3) with lines title 'SPH', '' using 1:($7*1e3) "
        "with lines title 'Biot (applied load)'\n"
     << "set ylabel 'volume [m^2 per m]'\nplot 'history.csv' using 1:4 with lines title 'outflow', '' using 1:($3*"
-    << s.geometry.width << ") with lines title 'settlement x width'\nunset multiplot\n"
+    << s.geometry.width << ") with lines title 'settlement x width', '' using 1:9 with lines title 'outflow, Biot'\n"
+    << "unset multiplot\n"
     << "set size ratio -1\nset palette rgbformulae 33,13,10\nunset key\nset xlabel 'x [m]'\nset ylabel 'y [m]'\n";
   for (double t : s.output.profile_times) {
     if (t > s.numerics.end_time + 1e-12) continue;
@@ -247,7 +248,8 @@ int run(const Options& opt) {
   CsvWriter profiles(out / "profiles.csv",
                      {"time_s", "depth_m", "p_excess_pa", "p_reference_pa", "p_terzaghi_pa", "plate_stress_pa"});
   CsvWriter history(out / "history.csv", {"time_s", "plate_stress_pa", "settlement_m", "outflow_m2", "dt_s",
-                                          "target_stress_pa", "settlement_reference_m", "pore_volume_change_m2"});
+                                          "target_stress_pa", "settlement_reference_m", "pore_volume_change_m2",
+                                          "outflow_reference_m2"});
   PvdSeries pvd(out / "consolidation.pvd");
   // Reference quantities of the initial state (recomputed identically on a restart).
   double water_mass0 = 0;
@@ -524,7 +526,8 @@ int run(const Options& opt) {
     if (within && ls.rise_time < 0) ls.rise_time = m.time;
     if (m.time >= ls.next_history - eps) {
       history.add_row({m.time, plate.measured_stress(), settlement(), outflow(), h, target,
-                       biot.settlement(load, m.time), pore_volume0 - pore_volume()});
+                       biot.settlement(load, m.time), pore_volume0 - pore_volume(),
+                       s.geometry.width * biot.drained_volume(load, m.time)});
       ls.next_history += s.output.history_interval;
     }
     if (ls.next_profile < s.output.profile_times.size() && m.time >= s.output.profile_times[ls.next_profile] - eps) {
@@ -579,8 +582,13 @@ int run(const Options& opt) {
   const double vol = settle * s.geometry.width;
   const double q = outflow();
   const double dpore = pore_volume0 - pore_volume();
+  // Biot's outflow: the settlement volume less what the still-compressed water holds.
+  const double q_ref = s.geometry.width * biot.drained_volume(load, m.time);
   std::printf("\nsummary (t = %g s, %ld steps, %.2f s wall, %.3g us per step per particle)\n", m.time, ls.steps, wall,
               1e6 * wall / double(ls.steps) / double(m.soil.owned_size() + m.water.owned_size()));
+  std::printf("  neighbour lists: soil %ld searches / %ld refreshes, water %ld / %ld (skin %.3g m)\n",
+              long(m.soil_search.searches), long(m.soil_search.refreshes), long(m.water_search.searches),
+              long(m.water_search.refreshes), double(m.skin));
   for (std::size_t k = 0; k + 1 < ls.worst_by_time.size(); k += 2)
     std::printf("  t = %6.3f s: max |p - p_Biot| on the centreline = %6.2f %% of the load\n", ls.worst_by_time[k],
                 100 * ls.worst_by_time[k + 1]);
@@ -590,6 +598,8 @@ int run(const Options& opt) {
   std::printf(
       "  outflow %.4e m^2/m, settlement x width %.4e m^2/m (ratio %.4f), pore volume change %.4e (ratio %.4f)\n", q,
       vol, q / vol, dpore, q / dpore);
+  std::printf("  outflow against Biot's (settlement volume less the water's compression, %.2f %% of it): ratio %.4f\n",
+              100 * (1 - q_ref / vol), q / q_ref);
   std::printf("  plate stress %.1f Pa (target %.1f Pa); within 1 %% of the target from t = %s\n",
               plate.measured_stress(), s.load.stress,
               ls.rise_time >= 0 ? std::to_string(ls.rise_time).c_str() : "never");
@@ -600,7 +610,7 @@ int run(const Options& opt) {
     sum << "time_s = " << m.time << "\nsteps = " << ls.steps << "\nwall_s = " << wall
         << "\nworst_pressure_error_late = " << ls.worst_late << "\nsettlement_m = " << settle
         << "\nsettlement_reference_m = " << settle_ref << "\noutflow_m2 = " << q << "\nsettlement_volume_m2 = " << vol
-        << "\npore_volume_change_m2 = " << dpore << "\nplate_rise_time_s = " << ls.rise_time
+        << "\npore_volume_change_m2 = " << dpore << "\noutflow_reference_m2 = " << q_ref << "\nplate_rise_time_s = " << ls.rise_time
         << "\nthreads = " << max_threads() << "\n";
     write_file_atomically(out / "summary.txt", sum.str());
   }

@@ -359,6 +359,49 @@ TEST_CASE("Duhamel: linear ramp then constant vs quadrature of the step response
   }
 }
 
+TEST_CASE("mean pressure and drained volume: quadrature, undrained start, Darcy flux at the top",
+          "[verification][biot1d]") {
+  const LoadHistory step = LoadHistory::step(kLoad);
+  const LoadHistory ramp = LoadHistory::ramp(kLoad, 0.7);
+  for (const Biot1D& b : {terzaghi(), compressible()}) {
+    for (const LoadHistory* load : {&step, &ramp}) {
+      // p̄ against composite Simpson quadrature of the profile (400 intervals).
+      for (const double t : {0.05, 0.5, 2.0, 10.0}) {
+        std::vector<double> z(401);
+        for (std::size_t i = 0; i < z.size(); ++i) z[i] = kH * double(i) / 400.0;
+        const std::vector<double> p = b.p_profile(*load, z, t);
+        double simpson = p.front() + p.back();
+        for (std::size_t i = 1; i + 1 < z.size(); ++i) simpson += (i % 2 ? 4.0 : 2.0) * p[i];
+        simpson *= (kH / 400.0) / 3.0 / kH;
+        CAPTURE(t);
+        CHECK(b.mean_pressure(*load, t) == Approx(simpson).margin(1e-6 * kLoad));
+      }
+      // The rate of drained volume is the Darcy flux through the top, (k/γ_w) ∂p/∂z at z = 0
+      // (one-sided second-order difference in z, central difference in t).
+      for (const double t : {1.0, 3.0, 8.0}) {
+        const double dz = 1e-3 * kH, dt = 1e-3;
+        const double z3[3] = {0.0, dz, 2.0 * dz};
+        const std::vector<double> p = b.p_profile(*load, z3, t);
+        const double flux = kK / kGammaW * (-3.0 * p[0] + 4.0 * p[1] - p[2]) / (2.0 * dz);
+        const double rate = (b.drained_volume(*load, t + dt) - b.drained_volume(*load, t - dt)) / (2.0 * dt);
+        CAPTURE(t, flux, rate);
+        CHECK(rate == Approx(flux).epsilon(1e-4));
+      }
+      // Long after, all the settlement volume has drained.
+      CHECK(b.drained_volume(*load, 300.0) == Approx(kLoad * kH / kM).epsilon(1e-12));
+    }
+    // An undrained (sudden) load drains nothing: the pore volume it removes, s₀σ, is what the
+    // compressed water gives up, n H B σ/K_f.
+    CHECK(std::abs(b.drained_volume(step, 0.0)) <= 1e-15 * kLoad * kH / kM);
+  }
+  // For the paper's water the difference at 10 s is not small: the water still holds ≈ 1.5 %.
+  const Biot1D b = compressible();
+  const double stored = 1.0 - b.drained_volume(step, 10.0) / b.settlement(step, 10.0);
+  CAPTURE(stored);
+  CHECK(stored > 0.01);
+  CHECK(stored < 0.02);
+}
+
 TEST_CASE("Duhamel vs finite differences for a servo-like noisy history; compression", "[verification][biot1d]") {
   // A plate stress that lags its 15 kPa target with a 0.3 s time constant plus ±50 Pa servo
   // noise, 20 000 samples over 5 s: the size of a measured record.

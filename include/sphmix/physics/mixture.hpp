@@ -266,9 +266,6 @@ struct Mixture {
     water_vel_grad.resize(nw);
     soil_div.resize(ns);
     water_div.resize(nw);
-    auto invert = [](const mat& moment) {
-      return std::abs(moment.determinant()) > T(1e-3) ? mat(moment.inverse()) : mat(mat::Identity());
-    };
     parallel_for(ns, [&](index_t i) {
       mat moment = mat::Zero();
       mat g = mat::Zero();
@@ -276,7 +273,7 @@ struct Mixture {
         moment.noalias() -= soil_volume[pr.j] * pr.grad() * pr.xij.transpose();
         g.noalias() += soil_volume[pr.j] * (vs[pr.j] - vs[i]) * pr.grad().transpose();
       });
-      soil_correction[i] = invert(moment);
+      soil_correction[i] = correction_from_moment(moment);
       const mat l = g * soil_correction[i].transpose();
       soil_vel_grad[i] = embed3<Dim, T>(l);
       soil_div[i] = l.trace();
@@ -288,7 +285,7 @@ struct Mixture {
         moment.noalias() -= water_volume[pr.j] * pr.grad() * pr.xij.transpose();
         g.noalias() += water_volume[pr.j] * (vw[pr.j] - vw[a]) * pr.grad().transpose();
       });
-      water_correction[a] = invert(moment);
+      water_correction[a] = correction_from_moment(moment);
       const mat l = g * water_correction[a].transpose();
       water_vel_grad[a] = l;
       water_div[a] = l.trace();
@@ -312,10 +309,16 @@ struct Mixture {
       mat moment = mat::Zero();
       soil_water.for_each(
           i, [&](const auto& pr) { moment.noalias() -= water_volume[pr.j] * pr.grad() * pr.xij.transpose(); });
-      soil_cross_correction[i] =
-          std::abs(moment.determinant()) > T(1e-3) ? mat(moment.inverse()) : mat(mat::Identity());
+      soil_cross_correction[i] = correction_from_moment(moment);
     });
     extend_to_halo(soil_cross_correction, ns, soil_halo);
+  }
+
+  /// The correction matrix from a moment Σ V ∇W ⊗ (x_j − x_i) (with the sign that makes it ≈ I
+  /// on a full support): its inverse, or the identity where it is near-singular (too few or
+  /// nearly collinear neighbours).
+  [[nodiscard]] static mat correction_from_moment(const mat& moment) {
+    return std::abs(moment.determinant()) > T(1e-3) ? mat(moment.inverse()) : mat(mat::Identity());
   }
 };
 

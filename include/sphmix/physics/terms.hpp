@@ -216,8 +216,10 @@ T monaghan_viscosity(T vx, T r2, T h, T c, T rho_mean, T alpha, T beta) {
 }
 }  // namespace detail
 
-/// Monaghan artificial viscosity (eq. 17–19) within one phase: dv/dt += −Σ m_j Π_ij ∇_i W_ij.
-/// `soil` selects the phase. Sound speeds: √(M/ρ_s) for the skeleton, c_f for water.
+/// Monaghan artificial viscosity (eq. 17–19) within one phase: dv/dt += −Σ m_j Π_ij ∇_i W_ij,
+/// with the pair's sound speed c_ij = ½(c_i + c_j) and density ½(ρ_i + ρ_j). `soil` selects the
+/// phase. Sound speeds: √(M/ρ_s) for the skeleton (per particle, once per evaluation: the square
+/// root per approaching pair was a third of the term's time), c_f for water.
 struct ArtificialViscosity {
   static constexpr const char* name = "artificial viscosity";
   bool soil = true;
@@ -228,12 +230,16 @@ struct ArtificialViscosity {
   void accumulate(M& m) const {
     using T = typename M::scalar_type;
     if (soil) {
-      // Skeleton wave speed √(M/ρ_s) at the pair's mean apparent density.
       const T modulus = m.soil_law.p_wave_modulus();
-      apply(m, m.soil, m.soil_soil, m.soil_acc, [modulus](T rho) { return std::sqrt(modulus / rho); });
+      const auto& rho = m.soil.template get<field::Density>();
+      auto& c = m.scratch.scalar_a;
+      c.resize(m.soil.size());
+      parallel_for(
+          m.soil.size(), [&](index_t i) { c[i] = std::sqrt(modulus / rho[i]); }, kParallelMinCheap);
+      apply(m, m.soil, m.soil_soil, m.soil_acc, [&c](index_t i, index_t j) { return T(0.5) * (c[i] + c[j]); });
     } else {
       const T c = m.water_eos.sound_speed();
-      apply(m, m.water, m.water_water, m.water_acc, [c](T) { return c; });
+      apply(m, m.water, m.water_water, m.water_acc, [c](index_t, index_t) { return c; });
     }
   }
 
@@ -252,13 +258,12 @@ struct ArtificialViscosity {
         if (j == i) return;
         const typename M::vec vij = v[i] - v[j];
         const T vx = vij.dot(pr.xij);
-        // Separating pairs have Π = 0 and are skipped; only approaching ones need the (soil:
-        // square-root) sound speed.
+        // Separating pairs have Π = 0 and are skipped.
         if (vx >= T(0)) return;
         const T rho_mean = T(0.5) * (rho[i] + rho[j]);
         const T pi =
-            detail::monaghan_viscosity(vx, pr.xij.squaredNorm(), h, speed(rho_mean), rho_mean, T(alpha), T(beta));
-        acc -= mass[j] * pi * pr.grad();
+            detail::monaghan_viscosity(vx, pr.xij.squaredNorm(), h, speed(i, j), rho_mean, T(alpha), T(beta));
+        acc -= (mass[j] * pi * pr.f) * pr.xij;
       });
       out[i] += acc;
     });
@@ -457,7 +462,6 @@ struct PorePressureCoupling {
     const auto& ms = m.soil.template get<field::Mass>();
     const auto& mw = m.water.template get<field::Mass>();
     const auto& p = m.water.template get<field::Pressure>();
-    m.update_cross_corrections();
     // Water pressure at the soil particles, so that the pair force is written in difference
     // form, p_a − p̄_i: it then vanishes exactly for a uniform pressure whatever the offset
     // between the two lattices. (Without it, Σ_a V_a ∇W_ia — the gradient of the water's
@@ -476,19 +480,27 @@ struct PorePressureCoupling {
     // hydrostatic where there is no fit.
     auto& gbar = m.scratch.vec_a;
     gbar.assign(ns_owned, vec(rho0 * m.params.gravity));
+    // The cross-phase correction C_i (Mixture::update_cross_corrections) comes out of the same
+    // pass over i's water neighbours: its moment Σ_a V_a ∇_i W_ia ⊗ (x_a − x_i) = −Σ_a V_a f_ia
+    // x_ia ⊗ x_ia is the fit's second moment with the weight f instead of W.
+    m.soil_cross_correction.resize(ns_owned);
     parallel_for(ns_owned, [&](index_t i) {
       T wsum = T(0), psum = T(0);
       vec rsum = vec::Zero(), prsum = vec::Zero();
-      mat rrsum = mat::Zero();
+      mat rrsum = mat::Zero(), moment = mat::Zero();
       m.soil_water.for_each(i, [&](const auto& pr) {
-        const T w = m.water_volume[pr.j] * pr.w;
+        const T va = m.water_volume[pr.j];
+        const T w = va * pr.w;
         const T wp = w * p[pr.j];
+        const mat xx = pr.xij * pr.xij.transpose();
         wsum += w;
         psum += wp;
         rsum.noalias() -= w * pr.xij;
         prsum.noalias() -= wp * pr.xij;
-        rrsum.noalias() += w * pr.xij * pr.xij.transpose();
+        rrsum.noalias() += w * xx;
+        moment.noalias() -= (va * pr.f) * xx;
       });
+      m.soil_cross_correction[i] = M::correction_from_moment(moment);
       if (wsum <= T(0)) return;
       const T pm = psum / wsum;
       const vec rm = rsum / wsum;
@@ -532,14 +544,19 @@ struct PorePressureCoupling {
     }
     // Pair force on soil i from water a, written once and used from both sides.
     // ∇_i W_ia from the soil side is −∇_a W_ai from the water side, exactly (negation).
+    M::extend_to_halo(m.soil_cross_correction, ns_owned, m.soil_halo);
     auto pair = [&](index_t i, index_t a, const typename M::vec& grad_ia) {
       const vec g = m.soil_cross_correction[i] * grad_ia;
       return vec(-(T(1) - ns[i]) * m.soil_volume[i] * m.water_volume[a] * (p[a] - pbar[i]) * g);
     };
+    // The soil side sums the same pair forces with C_i and the soil factors taken out of the
+    // sum (one matrix product per particle instead of per pair); it differs from Σ pair(i, a)
+    // by rounding only, so the exchange is antisymmetric to round-off.
     parallel_for(ns_owned, [&](index_t i) {
       typename M::vec f = M::vec::Zero();
-      m.soil_water.for_each(i, [&](const auto& pr) { f += pair(i, pr.j, pr.grad()); });
-      m.soil_acc[i] += f / ms[i];
+      const T pi = pbar[i];
+      m.soil_water.for_each(i, [&](const auto& pr) { f += (m.water_volume[pr.j] * (p[pr.j] - pi) * pr.f) * pr.xij; });
+      m.soil_acc[i] -= ((T(1) - ns[i]) * m.soil_volume[i] / ms[i]) * (m.soil_cross_correction[i] * f);
     });
     parallel_for(m.water.owned_size(), [&](index_t a) {
       typename M::vec f = M::vec::Zero();

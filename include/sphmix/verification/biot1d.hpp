@@ -403,6 +403,28 @@ class Biot1D {
     return sf * load.stress(t) - (sf - s0) * sum;
   }
 
+  /// Depth-averaged excess pore pressure (1/H)∫₀ᴴ p dz [Pa] at time t [s] under `load`:
+  /// ∫₀¹ sin(M_m ζ) dζ = 1/M_m (cos M_m = 0) and ∫₀¹ (ζ − ζ²/2) dζ = 1/3, so
+  /// p̄ = B [J₀ + r₀ H²/(3 c_v) + Σ_m (2/M_m²) v_m], the same modal sum as the settlement's.
+  [[nodiscard]] double mean_pressure(const LoadHistory& load, double t) const {
+    const Modes md = modes(load, t);
+    double sum = md.jump_now + md.slope_now * height_ * height_ / (3.0 * cv_);
+    for (std::size_t m = 0; m < md.v.size(); ++m) {
+      const double mm = detail::eigenvalue(m);
+      sum += 2.0 / (mm * mm) * md.v[m];
+    }
+    return efficiency_ * sum;
+  }
+
+  /// Water drained through the top per unit area [m] by time t [s] under `load`: the pore
+  /// volume lost (the settlement, grains incompressible) less what the compressed water still
+  /// holds, s(t) − (n/K_f) H p̄(t). With compressible water the two differ until the excess
+  /// pressure has gone: an undrained load drains nothing (s₀ = n H B σ/K_f), and for the paper's
+  /// c_f = 97.5 m/s the water still holds about 1.5 % of the settlement volume at 10 s.
+  [[nodiscard]] double drained_volume(const LoadHistory& load, double t) const {
+    return settlement(load, t) - porosity_ / fluid_modulus_ * height_ * mean_pressure(load, t);
+  }
+
  private:
   /// The history reduced to modal amplitudes at time t, so that
   ///   p = B J₀ + B (H²/c_v) r₀ (ζ − ζ²/2) + Σ_m (2B/M_m) sin(M_m ζ) v_m,

@@ -7,7 +7,12 @@ function(sphmix_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE sphmix::sphmix sphmix_warnings Catch2::Catch2WithMain)
-  add_test(NAME ${name} COMMAND ${name})
+  if(SPHMIX_SKIP_LONG_TESTS)
+    # Every case but the [long] ones; "~[.]" keeps hidden cases hidden, as without a filter.
+    add_test(NAME ${name} COMMAND ${name} "~[long]~[.]")
+  else()
+    add_test(NAME ${name} COMMAND ${name})
+  endif()
   # ctest runs two tests at a time on this project's 2-core CI machine: each test gets one
   # OpenMP thread (tests that compare thread counts set them explicitly), and idle threads
   # sleep instead of spinning, so that a test never waits on a thread whose core is taken.

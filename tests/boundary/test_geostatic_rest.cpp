@@ -293,7 +293,7 @@ Column deep_column(terms::PressureGradientForm form) {
 }  // namespace
 
 TEST_CASE("a 10 m deep column stays at rest with the difference-form water pressure gradient",
-          "[boundary][rest][gravity][deep]") {
+          "[boundary][rest][gravity][deep][long]") {
   check_rest<Assembly::paper, 2>("2-D, 10 m, paper assembly, difference form",
                                  deep_column(terms::PressureGradientForm::difference));
 }

@@ -42,7 +42,7 @@ TEST_CASE("Darcy seepage under a head difference: steady flux k i and a linear p
   CHECK_FALSE(r.heaved());
 }
 
-TEST_CASE("Darcy seepage: the flux holds while the water moves through the skeleton", "[validation][seepage]") {
+TEST_CASE("Darcy seepage: the flux holds while the water moves through the skeleton", "[validation][seepage][long]") {
   set_threads(1);
   SeepageCase c;
   c.end_time = 0.8;
@@ -53,7 +53,7 @@ TEST_CASE("Darcy seepage: the flux holds while the water moves through the skele
   CHECK(std::abs(r.flux / r.flux_ref - 1) <= 0.02);
 }
 
-TEST_CASE("Heave: the column lifts off its base at the critical gradient", "[validation][seepage]") {
+TEST_CASE("Heave: the column lifts off its base at the critical gradient", "[validation][seepage][long]") {
   set_threads(1);
   HeaveCase c;
   // 1/3 i_c per second (close to the example's 0.3), through i_c to 1.25 i_c: with the exact

@@ -525,9 +525,9 @@ int run(const Options& opt) {
     if (!within) ls.rise_time = -1;
     if (within && ls.rise_time < 0) ls.rise_time = m.time;
     if (m.time >= ls.next_history - eps) {
-      history.add_row({m.time, plate.measured_stress(), settlement(), outflow(), h, target,
-                       biot.settlement(load, m.time), pore_volume0 - pore_volume(),
-                       s.geometry.width * biot.drained_volume(load, m.time)});
+      const auto ref = biot.response(load, m.time);
+      history.add_row({m.time, plate.measured_stress(), settlement(), outflow(), h, target, ref.settlement,
+                       pore_volume0 - pore_volume(), s.geometry.width * ref.drained_volume});
       ls.next_history += s.output.history_interval;
     }
     if (ls.next_profile < s.output.profile_times.size() && m.time >= s.output.profile_times[ls.next_profile] - eps) {

@@ -389,31 +389,13 @@ class Biot1D {
 
   /// Settlement of the top [m] at time t [s] under the load history `load` (Duhamel):
   /// s(t) = ∫ s_step(t − τ) dσ(τ) with s_step(u) = s_∞ − (s_∞ − s₀) Σ_m (2/M_m²) exp(−M_m² c_v u/H²).
-  [[nodiscard]] double settlement(const LoadHistory& load, double t) const {
-    const Modes md = modes(load, t);
-    double sum = md.jump_now;
-    // Σ (2/M_m²)/λ_m = (H²/c_v) Σ 2/M_m⁴ = H²/(3 c_v): closed form of the current slope's part.
-    sum += md.slope_now * height_ * height_ / (3.0 * cv_);
-    for (std::size_t m = 0; m < md.v.size(); ++m) {
-      const double mm = detail::eigenvalue(m);
-      sum += 2.0 / (mm * mm) * md.v[m];
-    }
-    const double s0 = initial_settlement();
-    const double sf = final_settlement();
-    return sf * load.stress(t) - (sf - s0) * sum;
-  }
+  [[nodiscard]] double settlement(const LoadHistory& load, double t) const { return response(load, t).settlement; }
 
   /// Depth-averaged excess pore pressure (1/H)∫₀ᴴ p dz [Pa] at time t [s] under `load`:
   /// ∫₀¹ sin(M_m ζ) dζ = 1/M_m (cos M_m = 0) and ∫₀¹ (ζ − ζ²/2) dζ = 1/3, so
   /// p̄ = B [J₀ + r₀ H²/(3 c_v) + Σ_m (2/M_m²) v_m], the same modal sum as the settlement's.
   [[nodiscard]] double mean_pressure(const LoadHistory& load, double t) const {
-    const Modes md = modes(load, t);
-    double sum = md.jump_now + md.slope_now * height_ * height_ / (3.0 * cv_);
-    for (std::size_t m = 0; m < md.v.size(); ++m) {
-      const double mm = detail::eigenvalue(m);
-      sum += 2.0 / (mm * mm) * md.v[m];
-    }
-    return efficiency_ * sum;
+    return response(load, t).mean_pressure;
   }
 
   /// Water drained through the top per unit area [m] by time t [s] under `load`: the pore
@@ -422,7 +404,30 @@ class Biot1D {
   /// pressure has gone: an undrained load drains nothing (s₀ = n H B σ/K_f), and for the paper's
   /// c_f = 97.5 m/s the water still holds about 1.5 % of the settlement volume at 10 s.
   [[nodiscard]] double drained_volume(const LoadHistory& load, double t) const {
-    return settlement(load, t) - porosity_ / fluid_modulus_ * height_ * mean_pressure(load, t);
+    return response(load, t).drained_volume;
+  }
+
+  /// The three above from one pass over the history (each costs O(samples × modes)).
+  struct TopResponse {
+    double settlement;      ///< [m]
+    double mean_pressure;   ///< [Pa]
+    double drained_volume;  ///< [m]
+  };
+  [[nodiscard]] TopResponse response(const LoadHistory& load, double t) const {
+    const Modes md = modes(load, t);
+    // Σ (2/M_m²)/λ_m = (H²/c_v) Σ 2/M_m⁴ = H²/(3 c_v): closed form of the current slope's part.
+    double sum = md.jump_now + md.slope_now * height_ * height_ / (3.0 * cv_);
+    for (std::size_t m = 0; m < md.v.size(); ++m) {
+      const double mm = detail::eigenvalue(m);
+      sum += 2.0 / (mm * mm) * md.v[m];
+    }
+    const double s0 = initial_settlement();
+    const double sf = final_settlement();
+    TopResponse r{};
+    r.settlement = sf * load.stress(t) - (sf - s0) * sum;
+    r.mean_pressure = efficiency_ * sum;
+    r.drained_volume = r.settlement - porosity_ / fluid_modulus_ * height_ * r.mean_pressure;
+    return r;
   }
 
  private:

@@ -4,7 +4,7 @@
 usage: tables.py RUN_DIR [RUN_DIR ...]
 
 For every run: the max |p - p_Biot| along the centreline as a fraction of the load at each
-profile time, the settlement error, outflow against settlement volume and pore-volume change,
+profile time, the settlement error, outflow against settlement volume, pore-volume change and Biot's drained volume,
 the plate-stress rise time and the run time (from summary.txt). Then, for runs that differ
 only in spacing, the observed convergence order of the late-time (t >= 0.5 s) error.
 """
@@ -56,15 +56,18 @@ def main(dirs):
         rows.append((d, scenario_value(d, "geometry", "spacing"), scenario_value(d, "water", "sound_speed"), s, e))
     times = sorted({t for r in rows for t in r[4]})
     print("| run | Δd [m] | c_f [m/s] | " + " | ".join(f"t = {t:g} s" for t in times) +
-          " | worst t ≥ 0.5 s | settlement err | outflow / ΔV_pore | plate within 1 % from | wall [s] |")
-    print("|" + " --- |" * (len(times) + 9))
+          " | worst t ≥ 0.5 s | settlement err | outflow / ΔV_pore | outflow / Biot | plate within 1 % from | wall [s] |")
+    print("|" + " --- |" * (len(times) + 10))
     for d, dd, cf, s, e in rows:
         late = max((v for t, v in e.items() if t >= 0.5 - 1e-9), default=float("nan"))
         cells = [f"{100 * e[t]:.2f} %" if t in e else "" for t in times]
         serr = 100 * (s["settlement_m"] - s["settlement_reference_m"]) / s["settlement_reference_m"]
         rise = f"{s['plate_rise_time_s']:.2f} s" if s["plate_rise_time_s"] >= 0 else "never"
+        # Biot's drained volume (settlement volume less the water's compression): runs since
+        # session 4 write it; older runs leave the cell empty.
+        biot = f"{s['outflow_m2'] / s['outflow_reference_m2']:.4f}" if "outflow_reference_m2" in s else ""
         print(f"| {os.path.basename(d.rstrip('/'))} | {dd:g} | {cf:g} | " + " | ".join(cells) +
-              f" | {100 * late:.2f} % | {serr:+.2f} % | {s['outflow_m2'] / s['pore_volume_change_m2']:.4f} | {rise} | {s['wall_s']:.1f} |")
+              f" | {100 * late:.2f} % | {serr:+.2f} % | {s['outflow_m2'] / s['pore_volume_change_m2']:.4f} | {biot} | {rise} | {s['wall_s']:.1f} |")
     # Observed order between successive spacings of the same sound speed, on common times >= 0.5 s.
     by_cf = {}
     for r in rows:

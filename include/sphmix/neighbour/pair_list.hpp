@@ -70,10 +70,22 @@ class PairList {
   void refresh(const K& kernel, const std::vector<Vec<Dim, T>>& targets, const std::vector<Vec<Dim, T>>& sources) {
     const index_t n = this->targets();
     parallel_for(n, [&](index_t i) {
-      for (index_t k = offset_[i]; k < offset_[i + 1]; ++k) {
-        Pair& p = pairs_[k];
-        p.xij = targets[i] - sources[p.j];
-        set_kernel(kernel, p, p.xij.norm());
+      // In chunks of a row: the distances first, then their square roots as one packed
+      // (SIMD) operation, then the kernel. The square root is what bounds this loop, and
+      // a packed root gives the same, correctly rounded, bits as the scalar one.
+      constexpr index_t chunk = 32;
+      alignas(64) T r[chunk];
+      const Vec<Dim, T> xi = targets[i];
+      for (index_t k0 = offset_[i]; k0 < offset_[i + 1]; k0 += chunk) {
+        const index_t len = std::min<index_t>(chunk, offset_[i + 1] - k0);
+        for (index_t c = 0; c < len; ++c) {
+          Pair& p = pairs_[k0 + c];
+          p.xij = xi - sources[p.j];
+          r[c] = p.xij.squaredNorm();
+        }
+        Eigen::Map<Eigen::Array<T, Eigen::Dynamic, 1>, Eigen::Aligned64> rr(r, Eigen::Index(len));
+        rr = rr.sqrt();
+        for (index_t c = 0; c < len; ++c) set_kernel(kernel, pairs_[k0 + c], r[c]);
       }
     });
   }

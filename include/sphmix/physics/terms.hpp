@@ -563,6 +563,36 @@ struct PorePressureCoupling {
       m.water_soil.for_each(a, [&](const auto& pr) { f -= pair(pr.j, a, typename M::vec(-pr.grad())); });
       m.water_acc[a] += f / mw[a];
     });
+    // Water ghosts made through a plane that makes no soil ghost (a drained free surface of
+    // the skeleton, where only the water is mirrored: Mandel's side, the step load's top) are
+    // not material: the pair force a soil particle takes from one is half of an interphase
+    // exchange whose other half was lost with the ghost, a net force on the mixture. Its
+    // reaction goes to the ghost's source, so that the exchange stays internal and the mixture
+    // feels −∇p from the water pressure term alone. Measured in Mandel's problem (Δd = 0.25 m,
+    // at the end of the 0.75 s ramp): the lost reactions pulled the strip outward by 0.036 p₀b
+    // at k = 2e-3 m/s and, in the undrained limit (k = 2e-7), by 0.23 / 0.29 / 0.42 p₀b at
+    // CFL 0.4 / 0.25 / 0.1 (with the pressure of the water next to the side), a tensile total
+    // σ_xx of that size in the interior instead of 0 and a centre pressure 12–20 % of p₀ low,
+    // lower the smaller Δt; with the reaction kept, the undrained centre is 4.3–4.9 % low at
+    // all three (the rest is the soil's artificial stress at the free side) and the net
+    // interphase force over the strip ≤ 15 N/m instead of 570–1050. Through planes that mirror
+    // both phases the soil and water ghosts' pairs balance and are left alone. Serial (a
+    // scatter onto the sources), and only when such ghosts exist.
+    unsigned soil_planes = 0;
+    for (const unsigned bits : m.soil_halo.planes) soil_planes |= bits;
+    const index_t nw_owned = m.water.owned_size();
+    bool water_only = false;
+    for (const unsigned bits : m.water_halo.planes) water_only = water_only || (bits & ~soil_planes) != 0u;
+    if (water_only) {
+      for (index_t i = 0; i < ns_owned; ++i) {
+        m.soil_water.for_each(i, [&](const auto& pr) {
+          const index_t g = pr.j;
+          if (g < nw_owned || !(m.water_halo.planes[g - nw_owned] & ~soil_planes)) return;
+          const index_t src = m.water_halo.source[g - nw_owned];
+          m.water_acc[src] -= pair(i, g, typename M::vec(pr.grad())) / mw[src];
+        });
+      }
+    }
   }
 
  private:

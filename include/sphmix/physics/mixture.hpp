@@ -83,8 +83,12 @@ struct Mixture {
   PairList<Dim, T> soil_soil, water_water, soil_water, water_soil;
   std::vector<T> soil_volume, water_volume;            ///< m/ρ, owned + halo
   std::vector<mat> soil_correction, water_correction;  ///< L_i, owned + halo
-  /// Cross-phase correction C_i from soil i's water neighbours (update_cross_corrections),
-  /// owned + halo.
+  /// Cross-phase kernel-gradient correction C_i = [Σ_a V_a ∇_i W_ia ⊗ (x_a − x_i)]⁻¹ from soil
+  /// i's water neighbours (halo water included; identity where near-singular), owned + halo.
+  /// The own-phase L equals it only while the two lattices coincide; once the water has moved
+  /// by a fraction of Δd through the skeleton the cross moment departs from the own one by
+  /// several per cent. Written by terms::PorePressureCoupling (the only term that needs it), in
+  /// the same pass as its pressure fit.
   std::vector<mat> soil_cross_correction;
   std::vector<Mat3<T>> soil_vel_grad;  ///< corrected ∇v_s (3 × 3), owned
   std::vector<mat> water_vel_grad;     ///< corrected ∇v_f, owned
@@ -292,26 +296,6 @@ struct Mixture {
     });
     extend_to_halo(soil_correction, ns, soil_halo);
     extend_to_halo(water_correction, nw, water_halo);
-  }
-
-  /// Kernel-gradient correction between the phases, C_i = [Σ_a V_a ∇_i W_ia ⊗ (x_a − x_i)]⁻¹
-  /// over soil i's water neighbours (halo water included; identity where near-singular, e.g.
-  /// no water within reach). The own-phase L equals it only while the two lattices coincide;
-  /// once the water has moved by a fraction of Δd through the skeleton the cross moment departs
-  /// from the own one by several per cent (it oscillates with the offset), and a pair force
-  /// corrected with L then misjudges the gradient it stands for. Halo copies take their
-  /// source's, rotated. (The water's C_a from its soil neighbours equals C_i on uniform
-  /// lattices; PorePressureCoupling needs C_i only.)
-  void update_cross_corrections() {
-    const index_t ns = soil.owned_size();
-    soil_cross_correction.resize(ns);
-    parallel_for(ns, [&](index_t i) {
-      mat moment = mat::Zero();
-      soil_water.for_each(
-          i, [&](const auto& pr) { moment.noalias() -= water_volume[pr.j] * pr.grad() * pr.xij.transpose(); });
-      soil_cross_correction[i] = correction_from_moment(moment);
-    });
-    extend_to_halo(soil_cross_correction, ns, soil_halo);
   }
 
   /// The correction matrix from a moment Σ V ∇W ⊗ (x_j − x_i) (with the sign that makes it ≈ I

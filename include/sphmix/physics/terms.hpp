@@ -439,7 +439,7 @@ struct SoilArtificialStress {
 
 /// Pore-pressure interaction between the phases as one soil–water pair force,
 ///   F_{i←a} = −(1 − n_i) V_i V_a (p_a − p̄_i) C_i ∇_i W_ia,  F_{a←i} = −F_{i←a},
-/// with the soil's cross-phase correction C_i (Mixture::update_cross_corrections) and p̄_i the water
+/// with the soil's cross-phase correction C_i (Mixture::soil_cross_correction) and p̄_i the water
 /// pressure at soil particle i from a first-order (kernel-weighted least-squares) fit of its
 /// water neighbours. Summed at a soil particle it is −(1 − n)∇p (eq. 14, second term); summed
 /// at a water particle it is the local reaction +(1 − n)∇p, so that with
@@ -480,7 +480,7 @@ struct PorePressureCoupling {
     // hydrostatic where there is no fit.
     auto& gbar = m.scratch.vec_a;
     gbar.assign(ns_owned, vec(rho0 * m.params.gravity));
-    // The cross-phase correction C_i (Mixture::update_cross_corrections) comes out of the same
+    // The cross-phase correction C_i (Mixture::soil_cross_correction) comes out of the same
     // pass over i's water neighbours: its moment Σ_a V_a ∇_i W_ia ⊗ (x_a − x_i) = −Σ_a V_a f_ia
     // x_ia ⊗ x_ia is the fit's second moment with the weight f instead of W.
     m.soil_cross_correction.resize(ns_owned);

@@ -230,6 +230,61 @@ TEST_CASE("Darcy: water driven through a fixed skeleton reaches n(vf - vs) = k i
   }
 }
 
+namespace {
+// Only the water's continuity rate and the drag: no force moves the water but the drag.
+using DragDecayStep = SteppingPolicyWith<VelocityVerlet, Boundaries<>, terms::MassAndPorosity, terms::DarcyDrag>;
+}  // namespace
+
+TEST_CASE("velocity Verlet: the water's density follows its positions while implicit drag slows it",
+          "[physics][darcy][verlet]") {
+  // Water leaving the centre of a held skeleton with v = ε (x − c), stopped by the drag alone.
+  // The field stays affine, so the integrated density must match the particles' spread:
+  // ln(ρ/ρ₀) = −ln J, J = det ∂x/∂X. Per step, with z = Δt/2 · (drag rate) the implicit
+  // half-kicks give v½ = v_n/(1+z), v_{n+1} = v_n/(1+z)²; positions move Δt v½, and the
+  // trapezoidal density rate with the predicted v_{n+1} integrates Δt/2 (v_n + v_{n+1}):
+  // summed over the decay the two differ by the factor 1 + z²/(2 + 2z). A prediction that
+  // skips the implicit drag (v½ + Δt/2 a_n with a_n = 0) gives (2 + z)/2 instead.
+  const double dd = 0.25, side = 4.0, eps = 1.0;
+  auto m = make_mixture<2>(dd, 97.5, 1e-2, box<2>(Vec<2, double>(side, side), dd));
+  m.soil_held = true;
+  const Vec<2, double> c(0.5 * side, 0.5 * side);
+  auto& xw = m.water.get<field::Position>();
+  auto& vw = m.water.get<field::Velocity>();
+  for (index_t a = 0; a < m.water.owned_size(); ++a) vw[a] = eps * (xw[a] - c);
+  // The particle nearest the centre and its four lattice neighbours.
+  auto nearest = [&](const Vec<2, double>& p) {
+    index_t best = 0;
+    for (index_t a = 1; a < m.water.owned_size(); ++a)
+      if ((xw[a] - p).norm() < (xw[best] - p).norm()) best = a;
+    return best;
+  };
+  const index_t a0 = nearest(c);
+  const Vec<2, double> x0 = xw[a0];
+  const index_t right = nearest(x0 + Vec<2, double>(dd, 0)), left = nearest(x0 - Vec<2, double>(dd, 0));
+  const index_t up = nearest(x0 + Vec<2, double>(0, dd)), down = nearest(x0 - Vec<2, double>(0, dd));
+  const double rho0 = m.water.get<field::Density>(a0);
+  const double v0 = vw[right][0];
+  DragDecayStep step;
+  const double dt = 1e-3;
+  step.step(m, dt);
+  // The drag rate from the first step's decay of one particle: v₁ = v₀/(1 + z)².
+  const double z = std::sqrt(v0 / vw[right][0]) - 1;
+  for (int k = 1; k < 60; ++k) step.step(m, dt);
+  const double jac = (xw[right][0] - xw[left][0]) / (2 * dd) * (xw[up][1] - xw[down][1]) / (2 * dd);
+  const double from_density = -std::log(m.water.get<field::Density>(a0) / rho0);
+  const double from_positions = std::log(jac);
+  const double mismatch = from_density / from_positions - 1;
+  INFO("z = " << z << ", ln J = " << from_positions << ", -ln(rho/rho0) = " << from_density << ", mismatch "
+              << mismatch << ", scheme's own " << z * z / (2 + 2 * z));
+  REQUIRE(z > 0.1);                                 // the drag matters within a step
+  REQUIRE(vw[right][0] < 1e-3 * v0);                // and has stopped the flow
+  // The scheme's own factor, to within the nonlinearity of ln and of the current-volume
+  // divergence (≈ 1 % of it here). A prediction that skips the implicit drag gives z/2 (8 %),
+  // a first step without the trapezoidal correction 6 %.
+  const double own = z * z / (2 + 2 * z);
+  CHECK(std::abs(mismatch - own) <= 0.2 * own);
+}
+
 TEST_CASE("a compression pulse in dry soil travels at sqrt(M / rho_s)", "[physics][wave]") {
   // A laterally periodic column (so the wave is a P-wave with modulus M = λ + 2G), no water.
   const double dd = 0.2, width = 1.0, len = 40.0;

@@ -235,14 +235,18 @@ class SteppingPolicyWith {
   // Velocity Verlet (kick–drift–kick), one rate evaluation per step:
   //   v½ = v_n + Δt/2 a_n (+ implicit drag over Δt/2), contact on v½,
   //   x_{n+1} = x_n + Δt v½;  ρ, n, σ′ predicted with the rates at t_n,
-  //   rates at t_{n+1} evaluated with the predicted velocity v½ + Δt/2 a_n,
+  //   rates at t_{n+1} evaluated with the predicted velocity v½ + Δt/2 a_n (+ implicit drag
+  //   over Δt/2),
   //   ρ, n, σ′ corrected with the mean of the rates at t_n and t_{n+1} (trapezoidal),
   //   v_{n+1} = v½ + Δt/2 a_{n+1} (+ implicit drag over Δt/2).
   // The rates at t_{n+1} are the next step's rates at its start.
   template <class M>
   void verlet_step(M& m, typename M::scalar_type dt) {
     using T = typename M::scalar_type;
-    if (!cached_) evaluate(m);
+    if (!cached_) {
+      evaluate(m);
+      cached_ = true;  // fresh rates at t_n: this step gets its trapezoidal correction
+    }
     save_start(m);
     const T half = T(0.5) * dt;
     const index_t ns = m.soil.owned_size();
@@ -270,9 +274,11 @@ class SteppingPolicyWith {
     m.time += dt;
     finish_step(m, dt);
     if (!cached_) {
-      // Particles were removed: no trapezoidal correction this step (first order once).
+      // Particles were removed (the indices of a_n and of the pair lists changed): no
+      // trapezoidal correction this step (first order once), the second kick with rates
+      // evaluated at v½, and those rates are not reused: they are not the rates at the state
+      // the next step starts from (v_{n+1}, not v½), so that step evaluates afresh.
       evaluate(m);
-      cached_ = true;
       m.v_half_soil.assign(vs.begin(), vs.begin() + std::ptrdiff_t(m.soil.owned_size()));
       m.v_half_water.assign(vw.begin(), vw.begin() + std::ptrdiff_t(m.water.owned_size()));
       second_kick(m, half);
@@ -286,6 +292,12 @@ class SteppingPolicyWith {
           ns, [&](index_t i) { vs[i] = m.v_half_soil[i] + half * m.acc0_soil[i]; }, kParallelMinCheap);
     parallel_for(
         nw, [&](index_t a) { vw[a] = m.v_half_water[a] + half * m.acc0_water[a]; }, kParallelMinCheap);
+    // The implicit corrections belong to the prediction too: a_n holds no implicit drag, so
+    // without them the predicted relative (Darcy) velocity is (1 + βΔt/2) times the steady one,
+    // the trapezoidal water density rate counts that much more seepage than the positions
+    // carry, and the consolidation column loses pressure (−3.7 % of the load at 5 s, outflow
+    // 12 % short of the settlement volume at Δd 0.5 m, where βΔt/2 ≈ 0.17).
+    implicit(m, half, vs, vw);
     constrain_predicted(m, half);
     evaluate(m);
     cached_ = true;

@@ -96,6 +96,7 @@ struct Case2 {
   Mixture m;
   Step step;
   double dt;
+  static sphmix::IntegratorKind scheme() { return scenario_2d(1000).numerics.integrator; }
   explicit Case2(long nominal)
       : m(sphmix::make_consolidation_mixture(scenario_2d(nominal))),
         step(sphmix::make_consolidation_step(scenario_2d(nominal), 1.0)),
@@ -119,6 +120,7 @@ struct Case3 {
   Mixture m;
   Step step;
   double dt;
+  static sphmix::IntegratorKind scheme() { return sphmix::IntegratorKind::midpoint; }  // Step3's tag
   explicit Case3(long nominal) : m(make_mixture(nominal)), step(make_step(nominal, 1.0)), dt(0) {
     dt = step.time_step(m).dt;
     step = make_step(nominal, dt);
@@ -246,12 +248,24 @@ void set_size_counters(benchmark::State& state, const C& c, double bytes) {
 // ---- one full step -------------------------------------------------------------------------
 
 template <class C>
-void BM_step(benchmark::State& state, long nominal, int threads) {
+void BM_step(benchmark::State& state, long nominal, int threads, sphmix::IntegratorKind kind) {
   sphmix::set_threads(threads);
   double bytes = 0;
   C* cp = setup<C>(state, nominal, bytes);
   if (!cp) return;
   C& c = *cp;
+  // The case is shared between benchmarks: the scheme is set for this one and put back.
+  const sphmix::IntegratorKind saved = c.step.integrator;
+  c.step.integrator = kind;
+  c.step.invalidate();
+  struct Restore {
+    C& c;
+    sphmix::IntegratorKind saved;
+    ~Restore() {
+      c.step.integrator = saved;
+      c.step.invalidate();
+    }
+  } restore{c, saved};
   const index_t searches = c.m.soil_search.searches + c.m.water_search.searches;
   const index_t refreshes = c.m.soil_search.refreshes + c.m.water_search.refreshes;
   double updates = 0;
@@ -416,8 +430,8 @@ void register_term(int dim, long n, int t) {
   size_run(benchmark::RegisterBenchmark(case_name(name, dim, n, t).c_str(), BM_term<C, Term>, n, t), dim, n);
 }
 
-template <class C, class... Terms>
-void register_terms(int dim, long n, int t, sphmix::SteppingPolicyWith<sphmix::Midpoint, Terms...>*) {
+template <class C, class Integrator, class... Terms>
+void register_terms(int dim, long n, int t, sphmix::SteppingPolicyWith<Integrator, Terms...>*) {
   // The first pack element is the boundary type; the rest are the terms.
   [&]<class B, class... Ts>(std::tuple<B, Ts...>*) {
     (register_term<C, Ts>(dim, n, t), ...);
@@ -434,7 +448,14 @@ void register_dim(int dim) {
                                                   {Stage::porosity, "BM_stage/water_porosity"}};
   for (long n : sizes) {
     for (int t : {1, 2}) {
-      size_run(benchmark::RegisterBenchmark(case_name("BM_step", dim, n, t).c_str(), BM_step<C>, n, t), dim, n);
+      // The case's own scheme (2-D: the consolidation example's velocity Verlet, one rate
+      // evaluation per step; 3-D: the midpoint scheme, two), and in 2-D the midpoint as well.
+      const sphmix::IntegratorKind own = C::scheme();
+      size_run(benchmark::RegisterBenchmark(case_name("BM_step", dim, n, t).c_str(), BM_step<C>, n, t, own), dim, n);
+      if (own != sphmix::IntegratorKind::midpoint)
+        size_run(benchmark::RegisterBenchmark(case_name("BM_step_midpoint", dim, n, t).c_str(), BM_step<C>, n, t,
+                                              sphmix::IntegratorKind::midpoint),
+                 dim, n);
     }
     // The pieces: at 10⁶ only the step itself (the pieces scale like 10⁵).
     if (n >= 1000000) continue;

@@ -276,6 +276,7 @@ int run(const Options& opt) {
     w.put("run.dt", dt);
     save_mixture(w, m);
     save_plate<2, double>(w, "plate", plate.state());
+    save_integrator(w, step, m);
     save_load_history(w, "biot.load", load);
     w.put_text("csv.profiles", profiles.rows_text());
     w.put_text("csv.history", history.rows_text());
@@ -317,6 +318,7 @@ int run(const Options& opt) {
     }
     // Everything is read and checked before the state is replaced.
     Plate<2>::State plate_state = load_plate<2, double>(r, "plate");
+    auto rates = read_integrator<ConsolidationMixture>(r);
     verification::LoadHistory restored_load = load_load_history(r, "biot.load");
     const std::vector<double> pvd_times = r.get_array<double>("pvd.times");
     auto split = [&](const std::string& name) {
@@ -350,6 +352,7 @@ int run(const Options& opt) {
     }
     load_mixture(r, m);
     plate.set_state(std::move(plate_state));
+    restore_integrator(step, m, std::move(rates));  // velocity Verlet's carried rates, with the plate restored
     load = std::move(restored_load);
     for (std::size_t k = 0; k < pvd_times.size(); ++k) pvd.add_entry(pvd_times[k], files[k], parts[k]);
     ls = st;
@@ -442,7 +445,8 @@ int run(const Options& opt) {
   health.min_dt_fraction = 0.5;
   // The last state that passed the check (the one before the current step), so that what a
   // blow-up writes is really healthy. Copies of the owned particles and the plate; the pair
-  // lists are not kept (a restart from it searches afresh).
+  // lists and velocity Verlet's cached rates are not kept (a restart from it searches and
+  // evaluates afresh).
   ConsolidationMixture::SearchRecord no_record;
   decltype(m.soil) good_soil;
   decltype(m.water) good_water;
@@ -467,6 +471,7 @@ int run(const Options& opt) {
     plate.set_state(good_plate);
     m.soil_search = no_record;
     m.water_search = no_record;
+    step.invalidate();  // the cached rates are the failed step's: a restart evaluates afresh
     history.write();
     const fs::path ckpt = out / "last_good.ckpt";
     write_checkpoint(ckpt);

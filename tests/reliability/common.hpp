@@ -47,6 +47,7 @@ struct Run {
         for (std::size_t a = 0; a < m.water.owned_size(); ++a)
           if (x[a][1] > x[top][1]) top = a;
         x[top][1] = plate().point()[1] + 3.0;
+        step.invalidate();  // the state changed between steps: no carried-over rates
       }
     }
   }
@@ -57,15 +58,19 @@ struct Run {
     w.put("run.steps", static_cast<std::int64_t>(steps));
     save_mixture(w, m);
     save_plate<2, double>(w, "plate", plate().state());
+    save_integrator(w, step, m);
     return w.bytes();
   }
 
-  void restore(const std::string& bytes) {
+  /// Restores what checkpoint() wrote; `with_integrator = false` leaves the integrator to
+  /// evaluate afresh (a control: velocity Verlet's restart then diverges).
+  void restore(const std::string& bytes, bool with_integrator = true) {
     const CheckpointReader r(bytes, "memory",
                              mixture_checkpoint_expect<ConsolidationMixture>(fnv1a64(results_fingerprint_text(s))));
     steps = static_cast<long>(r.get<std::int64_t>("run.steps"));
     load_mixture(r, m);
     plate().set_state(load_plate<2, double>(r, "plate"));
+    if (with_integrator) load_integrator(r, step, m);
   }
 };
 

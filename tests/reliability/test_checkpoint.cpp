@@ -62,15 +62,17 @@ void require_same_plate(const Plate<2>::State& a, const Plate<2>::State& b) {
 
 constexpr long kTotal = 240;
 
-// Variant 0: the paper's case (free-slip walls, frictionless plate). Variant 1: no-slip walls
-// and plate friction 0.5, so that the plate's tangential contact rows (carried into the next
-// step's predictor) are not zero and must be restored too.
+// Variant 0: the paper's case (free-slip walls, frictionless plate, velocity Verlet, whose
+// rates carry from one step into the next). Variant 1: no-slip walls and plate friction 0.5,
+// so that the plate's tangential contact rows (carried into the next step's predictor) are not
+// zero and must be restored too. Variant 2: the paper's case with the midpoint scheme.
 ConsolidationScenario variant(int k) {
   ConsolidationScenario s = sphmix_test::coarse_scenario();
   if (k == 1) {
     s.walls.slip = Slip::none;
     s.load.friction = 0.5;
   }
+  if (k == 2) s.numerics.integrator = IntegratorKind::midpoint;
   return s;
 }
 
@@ -90,7 +92,7 @@ Run& reference(int k = 0) {
 TEST_CASE("a restarted run continues bit for bit, servo drained plate included", "[checkpoint][restart]") {
   // Checkpoints right after an extra evaluation (step 100), in the middle of a Verlet-list
   // period (step 113), and just before the end (step 239); the friction variant at 173.
-  const auto [k, at] = GENERATE(table<int, long>({{0, 100L}, {0, 113L}, {0, kTotal - 1}, {1, 173L}}));
+  const auto [k, at] = GENERATE(table<int, long>({{0, 100L}, {0, 113L}, {0, kTotal - 1}, {1, 173L}, {2, 113L}}));
   Run& a = reference(k);
   // The run must exercise what is restored: the servo has moved the plate, water has drained
   // through it (after step 111: after the first checkpoint, before the others) and the load
@@ -142,6 +144,22 @@ TEST_CASE("the comparison is sensitive: restoring the particles without the plat
   c.advance(kTotal - 113);
   CHECK_FALSE(first_difference(a.m.soil, c.m.soil).empty());
   CHECK(c.plate().displacement() != a.plate().displacement());
+}
+
+TEST_CASE("the comparison is sensitive: velocity Verlet restarted without its carried rates diverges",
+          "[checkpoint][restart]") {
+  // Evaluating afresh at the restored state gives the rates at the corrected end-of-step state,
+  // not those the uninterrupted run carries (evaluated at the step's prediction).
+  Run& a = reference();
+  REQUIRE(a.step.kind() == IntegratorKind::velocity_verlet);
+  Run b(sphmix_test::coarse_scenario());
+  b.advance(113);
+  REQUIRE(b.step.rates_cached());
+  const std::string bytes = b.checkpoint();
+  Run c(sphmix_test::coarse_scenario());
+  c.restore(bytes, false);
+  c.advance(kTotal - 113);
+  CHECK_FALSE(first_difference(a.m.soil, c.m.soil).empty());
 }
 
 TEST_CASE("checkpoint files: round trip, truncation and corruption", "[checkpoint]") {

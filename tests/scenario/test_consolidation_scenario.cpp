@@ -113,9 +113,12 @@ TEST_CASE("near_incompressible: K_f/(n M) >= 20 with a tidy sound speed", "[scen
   CHECK(s.water.sound_speed == 400.0);  // √(20 n M/ρ̃_f) = 383.9 m/s, rounded up
   CHECK(std::sqrt(20.0 * s.soil.porosity * s.constrained_modulus() / s.water.density) > 380.0);
   CHECK_NOTHROW(validate(s));
-  // Only the sound speed differs from the paper's case.
+  // Only the sound speed and the integrator (the midpoint scheme) differ from the paper's case.
   auto paper = ConsolidationScenario{};
+  CHECK(paper.numerics.integrator == sphmix::IntegratorKind::velocity_verlet);
+  CHECK(s.numerics.integrator == sphmix::IntegratorKind::midpoint);
   paper.water.sound_speed = s.water.sound_speed;
+  paper.numerics.integrator = s.numerics.integrator;
   CHECK(paper == s);
   // The paper's own c_f is far from incompressible.
   CHECK(ConsolidationScenario{}.stiffness_ratio() < 2.0);

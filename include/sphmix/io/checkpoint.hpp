@@ -27,7 +27,8 @@
 /// failure throws CheckpointError naming the file and what is wrong.
 ///
 /// save_mixture/load_mixture store the owned particles of both phases (every ParticleSet
-/// column), the time and the neighbour-search records. Restoring rebuilds the cached pair lists
+/// column), the time and the neighbour-search records; save_integrator/load_integrator the
+/// rates velocity Verlet carries from one step into the next. Restoring rebuilds the cached pair lists
 /// from the positions they were last searched at, exactly as the running simulation built them,
 /// so a restarted run refreshes the same lists in the same order and its round-off is the same
 /// as the uninterrupted run's (a fresh search at the restored positions would order and select
@@ -47,6 +48,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -525,6 +527,59 @@ void load_mixture(const CheckpointReader& r, M& m) {
     m.water_water.build(m.kernel, m.water_cells, xw, xw.size() - water_search.halo_source.size());
     m.soil_water.build(m.kernel, m.water_cells, water_search.target_x, water_search.target_x.size());
   }
+}
+
+/// The integrator's carried-over rates, as sections "integrator.*": whether the next step
+/// starts from cached rates (velocity Verlet) and, if so, the state they were evaluated at
+/// (Mixture::rates_state). Call with the policy that ran the steps.
+template <class Step, class M>
+void save_integrator(CheckpointWriter& w, const Step& step, const M& m) {
+  w.put<std::uint8_t>("integrator.rates_cached", step.rates_cached() ? 1 : 0);
+  if (!step.rates_cached()) return;
+  const auto& r = m.rates_state;
+  w.put_array("integrator.soil_velocity", r.soil_velocity);
+  w.put_array("integrator.soil_density", r.soil_density);
+  w.put_array("integrator.soil_porosity", r.soil_porosity);
+  w.put_array("integrator.soil_stress", r.soil_stress);
+  w.put_array("integrator.water_velocity", r.water_velocity);
+  w.put_array("integrator.water_density", r.water_density);
+}
+
+/// Reads what save_integrator wrote, checking every section against the header's particle
+/// counts, without touching any state: the recorded rate state, or nothing if the writer's
+/// next step was to evaluate afresh.
+template <class M>
+std::optional<typename M::RatesState> read_integrator(const CheckpointReader& r) {
+  if (r.get<std::uint8_t>("integrator.rates_cached") == 0) return std::nullopt;
+  using T = typename M::scalar_type;
+  const auto ns = static_cast<std::size_t>(r.header().soil_count);
+  const auto nw = static_cast<std::size_t>(r.header().water_count);
+  typename M::RatesState state;
+  state.soil_velocity = r.get_array<typename M::vec>("integrator.soil_velocity", ns);
+  state.soil_density = r.get_array<T>("integrator.soil_density", ns);
+  state.soil_porosity = r.get_array<T>("integrator.soil_porosity", ns);
+  state.soil_stress = r.get_array<Mat3<T>>("integrator.soil_stress", ns);
+  state.water_velocity = r.get_array<typename M::vec>("integrator.water_velocity", nw);
+  state.water_density = r.get_array<T>("integrator.water_density", nw);
+  return state;
+}
+
+/// Puts the integrator back as read_integrator found it. Call after load_mixture and after
+/// the boundary handlers' state is restored: cached rates are evaluated again from the
+/// recorded state (SteppingPolicyWith::restore_cached_rates) with the handlers as they were
+/// when the rates were first evaluated.
+template <class Step, class M>
+void restore_integrator(Step& step, M& m, std::optional<typename M::RatesState> state) {
+  step.invalidate();
+  if (!state) return;
+  m.rates_state = std::move(*state);
+  step.restore_cached_rates(m);
+}
+
+/// read_integrator and restore_integrator in one call.
+template <class Step, class M>
+void load_integrator(const CheckpointReader& r, Step& step, M& m) {
+  restore_integrator(step, m, read_integrator<M>(r));
 }
 
 /// A plate's running state (Plate::State: position, motion, measurements, history and last

@@ -201,6 +201,15 @@ struct Mixture {
   std::vector<vec> acc0_soil, acc0_water, v_half_soil, v_half_water;
   std::vector<T> drho0_soil, dn0_soil, drho0_water;
   std::vector<Mat3<T>> ds0_soil;
+  /// The state the current rates were evaluated at (owned particles: the fields an
+  /// evaluation reads that the step integrates), recorded by a velocity Verlet policy's
+  /// evaluate. Its rates carry into the next step, so a checkpoint that is to continue bit for
+  /// bit stores this and evaluates them again (SteppingPolicyWith::restore_cached_rates).
+  struct RatesState {
+    std::vector<vec> soil_velocity, water_velocity;
+    std::vector<T> soil_density, soil_porosity, water_density;
+    std::vector<Mat3<T>> soil_stress;
+  } rates_state;
   /// How a velocity correction made by `constrain` moves the end-of-step position:
   /// Δx = drift_weight · Δt · Δv (1 for velocity Verlet, ½ for the midpoint scheme). Contact
   /// handlers predict x* = x_n + Δt[(1 − c) v_n + c v] with c = drift_weight.

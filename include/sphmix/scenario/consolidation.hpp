@@ -15,7 +15,7 @@
 /// toml++; this header itself throws ScenarioError.
 
 #include <sphmix/boundary/mirror_wall.hpp>
-#include <sphmix/physics/terms.hpp>
+#include <sphmix/step/stepping.hpp>
 
 #include <toml++/toml.h>
 
@@ -89,6 +89,7 @@ struct ConsolidationScenario {
   };
   struct Numerics {
     double cfl = 0.25;                                               ///< numerics.cfl: Courant number C ∈ (0, 0.5]
+    IntegratorKind integrator = IntegratorKind::velocity_verlet;     ///< numerics.integrator: "verlet" | "midpoint"
     double end_time = 10.0;                                          ///< numerics.end_time [s]
     terms::DragIntegration drag = terms::DragIntegration::implicit;  ///< numerics.drag: "implicit" | "explicit"
     double density_diffusion = 0.1;                                  ///< numerics.density_diffusion: δ [-]
@@ -154,6 +155,9 @@ struct ConsolidationScenario {
   [[nodiscard]] static ConsolidationScenario near_incompressible() {
     ConsolidationScenario s;
     s.water.sound_speed = s.sound_speed_for_stiffness_ratio(near_incompressible_stiffness_ratio);
+    // The stiffer column's loading transient needs the midpoint scheme's damping: under
+    // velocity Verlet its error at 0.5 s is 8 % of the load (docs/validation.md).
+    s.numerics.integrator = IntegratorKind::midpoint;
     return s;
   }
 };
@@ -171,10 +175,13 @@ inline constexpr std::array<EnumName<terms::DragIntegration>, 2> drag_names{
     {{"implicit", terms::DragIntegration::implicit}, {"explicit", terms::DragIntegration::explicit_}}};
 inline constexpr std::array<EnumName<terms::DiffusionForm>, 2> diffusion_names{
     {{"antuono", terms::DiffusionForm::antuono}, {"paper", terms::DiffusionForm::paper}}};
+inline constexpr std::array<EnumName<IntegratorKind>, 2> integrator_names{
+    {{"verlet", IntegratorKind::velocity_verlet}, {"midpoint", IntegratorKind::midpoint}}};
 
 inline constexpr const auto& names_of(Slip) { return slip_names; }
 inline constexpr const auto& names_of(terms::DragIntegration) { return drag_names; }
 inline constexpr const auto& names_of(terms::DiffusionForm) { return diffusion_names; }
+inline constexpr const auto& names_of(IntegratorKind) { return integrator_names; }
 
 template <class E>
 concept ScenarioEnum = requires(E e) { names_of(e); };
@@ -225,6 +232,9 @@ void for_each_field(S& s, F&& f) {
   f("load", "plate_gap", s.load.plate_gap, "initial gap between the layer and the plate [m], in [0, spacing/2)");
   f("walls", "slip", s.walls.slip, "\"free\" (free-slip, 1-D oedometric) or \"none\" (no-slip)");
   f("numerics", "cfl", s.numerics.cfl, "Courant number on the coupled fast wave, in (0, 0.5]");
+  f("numerics", "integrator", s.numerics.integrator,
+    "time integration: \"verlet\" (velocity Verlet, one rate evaluation per step) or \"midpoint\" (two; damps "
+    "the loading transient more)");
   f("numerics", "end_time", s.numerics.end_time, "simulated time [s], > 0");
   f("numerics", "drag", s.numerics.drag, "Darcy drag integration: \"implicit\" or \"explicit\"");
   f("numerics", "density_diffusion", s.numerics.density_diffusion, "delta-SPH coefficient delta, >= 0");

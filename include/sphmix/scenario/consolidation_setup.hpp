@@ -16,8 +16,9 @@ namespace sphmix {
 
 using ConsolidationMixture = StandardMixture<2>;
 using ConsolidationBoundaries = WallsAndPlates<2>;
-/// The paper's assembly (section 3 terms, section 4 boundaries).
-using ConsolidationStep = PaperMixtureStep<ConsolidationBoundaries>;
+/// The paper's assembly (section 3 terms, section 4 boundaries); the integrator is the
+/// scenario's numerics.integrator.
+using ConsolidationStep = PaperMixtureStep<ConsolidationBoundaries, ChosenIntegrator>;
 
 /// A saturated lattice box [lo, hi] of the scenario's soil and water (spacing
 /// s.geometry.spacing), at rest and stress-free; gravity s.numerics.gravity along −e_Dim.
@@ -103,6 +104,7 @@ inline ConsolidationStep make_consolidation_step(const ConsolidationScenario& s,
       terms::WaterPressureGradient{}, terms::WaterArtificialViscosity{}, terms::WaterArtificialPressure{},
       terms::WaterViscousStress{}, terms::PorePressureCoupling{}, terms::DarcyDrag(s.numerics.drag), terms::Gravity{});
   step.cfl = s.numerics.cfl;
+  step.integrator = s.numerics.integrator;
   return step;
 }
 

@@ -75,6 +75,9 @@ struct GeostaticResult {
 inline GeostaticResult run_geostatic(const GeostaticCase& c, const std::function<void(double)>& progress = {}) {
   ConsolidationScenario s1 = c.base;
   if (!(s1.numerics.gravity > 0)) s1.numerics.gravity = 9.81;
+  // The two-stage case is validated with the midpoint scheme (docs/validation.md), whatever
+  // the base scenario's integrator.
+  s1.numerics.integrator = IntegratorKind::midpoint;
   ConsolidationScenario s2 = s1;
   s1.load.stress = 0;
   // The plate's target is a function of the absolute time: a ramp would count from t = 0,

@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <tuple>
 #include <type_traits>
@@ -58,11 +59,22 @@ struct Boundaries {
 struct VelocityVerlet {};
 struct Midpoint {};
 
+/// The two schemes by name, for an integrator chosen at run time.
+enum class IntegratorKind { midpoint, velocity_verlet };
+
+/// Integrator tag: the scheme is chosen at run time (SteppingPolicyWith::integrator, for
+/// example from a scenario file). Both schemes are compiled; they share every rate evaluation,
+/// so this costs little more code than one of them.
+struct ChosenIntegrator {};
+
 template <class Integrator, class B, class... Terms>
 class SteppingPolicyWith {
  public:
   /// CFL number C in Δt = C h / (c_u + |v|_max).
   double cfl = 0.2;
+  /// The scheme; fixed by the tag unless it is ChosenIntegrator (then midpoint by default).
+  IntegratorKind integrator =
+      std::is_same_v<Integrator, VelocityVerlet> ? IntegratorKind::velocity_verlet : IntegratorKind::midpoint;
 
   SteppingPolicyWith() = default;
   explicit SteppingPolicyWith(B boundaries, Terms... terms)
@@ -75,13 +87,27 @@ class SteppingPolicyWith {
     return std::get<Term>(terms_);
   }
 
-  /// One evaluation of every rate at the current state of m.
+  /// Which scheme step() runs.
+  [[nodiscard]] IntegratorKind kind() const {
+    if constexpr (std::is_same_v<Integrator, ChosenIntegrator>) {
+      return integrator;
+    } else {
+      return std::is_same_v<Integrator, VelocityVerlet> ? IntegratorKind::velocity_verlet : IntegratorKind::midpoint;
+    }
+  }
+
+  /// One evaluation of every rate at the current state of m. Under velocity Verlet the rates
+  /// carry into the next step, so an evaluation between steps (an output's) replaces them by
+  /// the rates at the actual state instead of those at the step's prediction (a difference of
+  /// order Δt² in those rates, at that one step), and records the state it used
+  /// (m.rates_state) for restore_cached_rates.
   template <class M>
   void evaluate(M& m) {
     static_assert((ForceTerm<Terms, M> && ...),
                   "SteppingPolicy: every term must model ForceTerm (accumulate(m), name)");
     m.soil.clear_halo();
     m.water.clear_halo();
+    if (kind() == IntegratorKind::velocity_verlet) record_rates_state(m);
     m.soil_halo.clear();
     m.water_halo.clear();
     boundaries_.each([&](auto& h) {
@@ -170,7 +196,7 @@ class SteppingPolicyWith {
   /// Advances m by dt. A held skeleton (m.soil_held) keeps its positions and velocities.
   template <class M>
   void step(M& m, typename M::scalar_type dt) {
-    if constexpr (std::is_same_v<Integrator, VelocityVerlet>) {
+    if (kind() == IntegratorKind::velocity_verlet) {
       verlet_step(m, dt);
     } else {
       midpoint_step(m, dt);
@@ -181,7 +207,67 @@ class SteppingPolicyWith {
   /// rates at the start of the next step). Call after changing the state between steps.
   void invalidate() { cached_ = false; }
 
+  /// Whether the next step starts from cached rates (velocity Verlet after a step).
+  [[nodiscard]] bool rates_cached() const { return cached_; }
+
+  /// For a restart that continues bit for bit: evaluates the rates again at the state they
+  /// were evaluated at (m.rates_state, restored from a checkpoint together with the mixture)
+  /// and keeps them for the next step, as the uninterrupted run does. The mixture's state and
+  /// neighbour-search counters are left as they were. Throws std::invalid_argument if
+  /// m.rates_state does not match the owned particles.
+  template <class M>
+  void restore_cached_rates(M& m) {
+    const std::size_t ns = m.soil.owned_size(), nw = m.water.owned_size();
+    const auto& r0 = m.rates_state;
+    if (r0.soil_velocity.size() != ns || r0.soil_density.size() != ns || r0.soil_porosity.size() != ns ||
+        r0.soil_stress.size() != ns || r0.water_velocity.size() != nw || r0.water_density.size() != nw) {
+      throw std::invalid_argument("sphmix: SteppingPolicy::restore_cached_rates: the recorded rate state has " +
+                                  std::to_string(r0.soil_velocity.size()) + " soil and " +
+                                  std::to_string(r0.water_velocity.size()) + " water particles, the mixture " +
+                                  std::to_string(ns) + " and " + std::to_string(nw));
+    }
+    // Moved out: evaluate() records the state it is given into m.rates_state again.
+    auto r = std::move(m.rates_state);
+    m.soil.clear_halo();
+    m.water.clear_halo();
+    auto swap_in = [&] {
+      std::swap_ranges(r.soil_velocity.begin(), r.soil_velocity.end(), m.soil.template get<field::Velocity>().begin());
+      std::swap_ranges(r.soil_density.begin(), r.soil_density.end(), m.soil.template get<field::Density>().begin());
+      std::swap_ranges(r.soil_porosity.begin(), r.soil_porosity.end(), m.soil.template get<field::Porosity>().begin());
+      std::swap_ranges(r.soil_stress.begin(), r.soil_stress.end(),
+                       m.soil.template get<field::EffectiveStress>().begin());
+      std::swap_ranges(r.water_velocity.begin(), r.water_velocity.end(),
+                       m.water.template get<field::Velocity>().begin());
+      std::swap_ranges(r.water_density.begin(), r.water_density.end(), m.water.template get<field::Density>().begin());
+    };
+    const auto soil_search = m.soil_search;
+    const auto water_search = m.water_search;
+    swap_in();
+    evaluate(m);  // records the swapped-in state into m.rates_state
+    swap_in();    // the mixture's own state back
+    m.soil_search.searches = soil_search.searches;
+    m.soil_search.refreshes = soil_search.refreshes;
+    m.water_search.searches = water_search.searches;
+    m.water_search.refreshes = water_search.refreshes;
+    cached_ = true;
+  }
+
  private:
+  template <class M>
+  static void record_rates_state(M& m) {
+    const auto owned = [](const auto& column, std::size_t n, auto& to) {
+      to.assign(column.begin(), column.begin() + std::ptrdiff_t(n));
+    };
+    const std::size_t ns = m.soil.owned_size(), nw = m.water.owned_size();
+    auto& r = m.rates_state;
+    owned(m.soil.template get<field::Velocity>(), ns, r.soil_velocity);
+    owned(m.soil.template get<field::Density>(), ns, r.soil_density);
+    owned(m.soil.template get<field::Porosity>(), ns, r.soil_porosity);
+    owned(m.soil.template get<field::EffectiveStress>(), ns, r.soil_stress);
+    owned(m.water.template get<field::Velocity>(), nw, r.water_velocity);
+    owned(m.water.template get<field::Density>(), nw, r.water_density);
+  }
+
   template <class M>
   void save_start(M& m) {
     const index_t ns = m.soil.owned_size();

@@ -388,12 +388,48 @@ struct WaterArtificialPressure {
   }
 };
 
-/// Artificial stress for the skeleton (Gray, Monaghan & Swift 2001): tensile principal
-/// effective stresses σ_k > 0 get R_k = −ε σ_k/ρ², rotated back to the axes, and
-/// dv_i/dt += Σ_j m_j f_ij^ϑ (R_i + R_j) · ∇_i W_ij.
+/// Which pair weight SoilArtificialStress uses (f = W(r)/W(Δd), ϑ = W(0)/W(Δd)):
+///  - paper:        f^ϑ over the whole support (Gray, Monaghan & Swift 2001, the paper's eq.);
+///  - lattice_free: f^ϑ − 1 for r < Δd and 0 for r ≥ Δd, a repulsion of pairs closer than the
+///                  lattice spacing only.
+enum class ArtificialStressForm { paper, lattice_free };
+
+/// Artificial stress for the skeleton against the tensile instability (Gray, Monaghan & Swift
+/// 2001): tensile principal effective stresses σ_k > 0 get R_k = −ε σ_k/ρ², rotated back to the
+/// axes, and dv_i/dt += Σ_j m_j g(r_ij) (R_i + R_j) · ∇_i W_ij, g as ArtificialStressForm says.
+/// Every pair force is antisymmetric (momentum is conserved exactly).
+///
+/// Why lattice_free is the default. With the paper's g = f^ϑ the sum over a lattice cancels
+/// only where the support is complete: at a free surface under tension it leaves a net outward
+/// force on an undisturbed lattice, ε × O(σ/Δd) per unit volume of the outer rows. Mandel's
+/// drained free side is such a surface (σ′_xx = p > 0 there): +371 N/m on the outer columns at
+/// Δd = 0.25 m, a lateral tension of ≈ 0.12 p₀ across the strip, and centre pressures 5.4–5.9 %
+/// of p₀ off the series (docs/validation.md). g = f^ϑ − 1 below Δd and 0 beyond is zero on the
+/// initial lattice (nearest neighbours at Δd, the rest farther), so no force there, at a surface
+/// or not, and none on a lattice stretched along its tensile axes; a uniformly strained lattice
+/// feels only pairs compressed below Δd, a force of order ε ϑ|strain| of the paper's (and none
+/// when those pairs lie along a compressive principal axis, as in Mandel's and any lattice
+/// aligned with its principal axes, since R has no component there). Mandel then meets the 5 %
+/// bound by a wide margin (≈ 1 % of p₀), as with the artificial stress switched off.
+///
+/// Why ε = 1 and not the paper's 0.2. Measured in tests/physics/test_artificial_stress.cpp (a
+/// dry periodic block at Δd = 0.1 m, h = 1.2 Δd, uniform tension σ′ = σI, σ = 2·10⁴–10⁶ Pa,
+/// positions jittered by 10⁻³ Δd, 0.3 s): without artificial stress the lattice pairs up (the
+/// smallest neighbour distance falls to 0.96–0.49 Δd); the paper's form needs ε ≈ 0.3–0.4 to
+/// hold it with this kernel and the Bonet–Lok stress divergence (at ε = 0.2 the distance still
+/// falls to 0.93 Δd at 10⁵ Pa, and ε ≥ 0.7 blows up); lattice_free acts on approaching pairs
+/// only, so it gives about half the restoring stiffness per ε about the lattice (one side of
+/// r = Δd) and needs ε ≈ 0.7: ε = 1 holds the lattice at 0.998 Δd at every tension tried,
+/// with particle speeds 10⁻⁴ m/s against 10⁻² m/s for the paper's form. paper() gives the
+/// paper's term with its ε = 0.2.
 struct SoilArtificialStress {
   static constexpr const char* name = "soil artificial stress";
-  double epsilon = 0.2;
+  double epsilon = 1.0;
+  ArtificialStressForm form = ArtificialStressForm::lattice_free;
+
+  /// The paper's term: g = f^ϑ over the support, ε = 0.2.
+  static SoilArtificialStress paper() { return {0.2, ArtificialStressForm::paper}; }
+
   template <class M>
   void accumulate(M& m) const {
     using T = typename M::scalar_type;
@@ -430,7 +466,14 @@ struct SoilArtificialStress {
       m.soil_soil.for_each(i, [&](const auto& pr) {
         const index_t j = pr.j;
         if (j == i || !(active[i] || active[j])) return;
-        acc += mass[j] * std::pow(pr.w / wdd, expo) * (rt[i] + rt[j]) * pr.grad();
+        T fn;
+        if (form == ArtificialStressForm::paper) {
+          fn = std::pow(pr.w / wdd, expo);
+        } else {
+          if (!(pr.w > wdd)) return;  // r ≥ Δd (W decreases with r)
+          fn = std::pow(pr.w / wdd, expo) - T(1);
+        }
+        acc += mass[j] * fn * (rt[i] + rt[j]) * pr.grad();
       });
       m.soil_acc[i] += acc;
     });

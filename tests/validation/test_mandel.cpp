@@ -5,10 +5,10 @@
 // what it does not (docs/validation.md):
 //  - the Mandel–Cryer signature (the centre rises after the ramp while the half-width falls) and
 //    the decay rate follow the series;
-//  - the issue's bound, within 5 % of p₀ over the history, is NOT met: the ringing is gone with this
-//    ramp, but the SPH pressure lags the series by ≈ 6 % of p₀ at the end of the ramp (at Δd = 0.25
-//    and 0.125 m alike; also in the undrained limit, so not a drainage error) and converges on it
-//    only as it consolidates; recorded as [!mayfail] so that CI reports it without failing.
+//  - the issue's bound, within 5 % of p₀ over the history, from the ramp end and from t = 0: met
+//    since the skeleton's artificial stress exerts no force on an undisturbed lattice (the
+//    lattice-free form of terms::SoilArtificialStress); with the paper's form its truncated sum
+//    pulled the free drained side outwards and the centre was 5.4 % of p₀ off (≈ 0.6–0.8 % now).
 #include <sphmix/scenario/mandel.hpp>
 
 #include <catch2/catch.hpp>
@@ -91,8 +91,7 @@ TEST_CASE("Mandel: Mandel-Cryer rise and decay rate follow the series", "[valida
   CHECK(decay_sph == Approx(decay_ref).epsilon(0.05));
 }
 
-TEST_CASE("Mandel: centre and half-width pressure within 5 % of p0 over the history (not met yet)",
-          "[validation][mandel][!mayfail]") {
+TEST_CASE("Mandel: centre and half-width pressure within 5 % of p0 over the history", "[validation][mandel]") {
   const MandelResult& r = result();
   // From the end of the ramp on (this includes the undrained response at the end of the ramp) ...
   CHECK(r.error_centre <= 0.05);

@@ -3,7 +3,7 @@
 //    perturbed by a small random displacement: without the artificial stress the perturbation
 //    grows and the particles pair up (the smallest neighbour distance falls well below Δd);
 //    with it the lattice holds. The first run is the control that makes the second able to fail.
-//  - On an undisturbed lattice the default (lattice-free) form exerts no force, also at a free
+//  - On an undisturbed lattice the lattice-free form exerts no force, also at a free
 //    surface, where the paper's form pulls the outer rows outwards (Mandel's drained side).
 #include <sphmix/boundary/periodic.hpp>
 #include <sphmix/kernel/wendland.hpp>
@@ -125,9 +125,9 @@ TEST_CASE("tensile instability: a stretched lattice pairs up without the artific
   // σ = 200 kPa (0.9 % of M): the pairing grows from 10⁻³ Δd to ≈ 0.2 Δd within 0.1 s.
   const double sigma = 2e5, jitter = 1e-3, duration = 0.3;
   const TensileRun off = run_tensile(sigma, jitter, duration);
-  const TensileRun on = run_tensile(sigma, jitter, duration, terms::SoilArtificialStress{});
+  const TensileRun on = run_tensile(sigma, jitter, duration, terms::SoilArtificialStress::lattice_free());
   const TensileRun paper = run_tensile(sigma, jitter, duration, terms::SoilArtificialStress::paper());
-  std::printf("[tensile] smallest distance / dd: start %.4f; without %.3f (vmax %.2g m/s); default form %.4f (vmax "
+  std::printf("[tensile] smallest distance / dd: start %.4f; without %.3f (vmax %.2g m/s); lattice-free form %.4f (vmax "
               "%.2g m/s); paper's form, eps 0.2, %.3f (vmax %.2g m/s)\n",
               off.min_start, off.min_over_run, off.max_speed, on.min_over_run, on.max_speed, paper.min_over_run,
               paper.max_speed);
@@ -151,13 +151,13 @@ TEST_CASE("artificial stress: no force on an undisturbed lattice, also at a free
     CHECK(worst > 0.1 * scale);
     CHECK(edge > 0);  // outwards
   }
-  SECTION("default form, isotropic tension on the initial lattice") {
-    const auto [worst, edge] = free_block_force(terms::SoilArtificialStress{}, 0, 0, sigma, sigma);
+  SECTION("lattice-free form, isotropic tension on the initial lattice") {
+    const auto [worst, edge] = free_block_force(terms::SoilArtificialStress::lattice_free(), 0, 0, sigma, sigma);
     INFO("largest |a| " << worst << " m/s2 against " << scale);
     CHECK(worst <= 1e-12 * scale);
   }
-  SECTION("default form, lattice stretched along x and compressed along y (Mandel's state)") {
-    const auto [worst, edge] = free_block_force(terms::SoilArtificialStress{}, 1e-3, -1e-3, sigma, -3 * sigma);
+  SECTION("lattice-free form, lattice stretched along x and compressed along y (Mandel's state)") {
+    const auto [worst, edge] = free_block_force(terms::SoilArtificialStress::lattice_free(), 1e-3, -1e-3, sigma, -3 * sigma);
     INFO("largest |a| " << worst << " m/s2 against " << scale);
     CHECK(worst <= 1e-12 * scale);
   }

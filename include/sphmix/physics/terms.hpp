@@ -399,8 +399,8 @@ enum class ArtificialStressForm { paper, lattice_free };
 /// axes, and dv_i/dt += Σ_j m_j g(r_ij) (R_i + R_j) · ∇_i W_ij, g as ArtificialStressForm says.
 /// Every pair force is antisymmetric (momentum is conserved exactly).
 ///
-/// Why lattice_free is the default. With the paper's g = f^ϑ the sum over a lattice cancels
-/// only where the support is complete: at a free surface under tension it leaves a net outward
+/// Why lattice_free exists. With the paper's g = f^ϑ the sum over a lattice cancels only
+/// where the support is complete: at a free surface under tension it leaves a net outward
 /// force on an undisturbed lattice, ε × O(σ/Δd) per unit volume of the outer rows. Mandel's
 /// drained free side is such a surface (σ′_xx = p > 0 there): +371 N/m on the outer columns at
 /// Δd = 0.25 m, a lateral tension of ≈ 0.12 p₀ across the strip, and centre pressures 5.4–5.9 %
@@ -412,23 +412,30 @@ enum class ArtificialStressForm { paper, lattice_free };
 /// aligned with its principal axes, since R has no component there). Mandel then meets the 5 %
 /// bound by a wide margin (≈ 1 % of p₀), as with the artificial stress switched off.
 ///
-/// Why ε = 1 and not the paper's 0.2. Measured in tests/physics/test_artificial_stress.cpp (a
-/// dry periodic block at Δd = 0.1 m, h = 1.2 Δd, uniform tension σ′ = σI, σ = 2·10⁴–10⁶ Pa,
+/// ε = 1 for lattice_free, not the paper's 0.2. Measured in tests/physics/test_artificial_stress.cpp
+/// (a dry periodic block at Δd = 0.1 m, h = 1.2 Δd, uniform tension σ′ = σI, σ = 2·10⁴–10⁶ Pa,
 /// positions jittered by 10⁻³ Δd, 0.3 s): without artificial stress the lattice pairs up (the
 /// smallest neighbour distance falls to 0.96–0.49 Δd); the paper's form needs ε ≈ 0.3–0.4 to
 /// hold it with this kernel and the Bonet–Lok stress divergence (at ε = 0.2 the distance still
 /// falls to 0.93 Δd at 10⁵ Pa, and ε ≥ 0.7 blows up); lattice_free acts on approaching pairs
 /// only, so it gives about half the restoring stiffness per ε about the lattice (one side of
 /// r = Δd) and needs ε ≈ 0.7: ε = 1 holds the lattice at 0.998 Δd at every tension tried,
-/// with particle speeds 10⁻⁴ m/s against 10⁻² m/s for the paper's form. paper() gives the
-/// paper's term with its ε = 0.2.
+/// with particle speeds 10⁻⁴ m/s against 10⁻² m/s for the paper's form.
+///
+/// The default is still the paper's term (ε = 0.2, g = f^ϑ): the consolidation case and every
+/// other validated case were measured with it, and the consolidation case does feel it (its
+/// loading transient puts rows under brief tension: with lattice_free its 0.5 s error moves
+/// from 0.92 to 1.23 % of the load). The Mandel case uses lattice_free(). Making lattice_free
+/// the default needs the validation tables run again (an open item, docs/validation.md).
 struct SoilArtificialStress {
   static constexpr const char* name = "soil artificial stress";
-  double epsilon = 1.0;
-  ArtificialStressForm form = ArtificialStressForm::lattice_free;
+  double epsilon = 0.2;
+  ArtificialStressForm form = ArtificialStressForm::paper;
 
-  /// The paper's term: g = f^ϑ over the support, ε = 0.2.
+  /// The paper's term: g = f^ϑ over the support, ε = 0.2 (the default).
   static SoilArtificialStress paper() { return {0.2, ArtificialStressForm::paper}; }
+  /// No force on an undisturbed lattice: g = f^ϑ − 1 below Δd, ε = 1 (see above).
+  static SoilArtificialStress lattice_free() { return {1.0, ArtificialStressForm::lattice_free}; }
 
   template <class M>
   void accumulate(M& m) const {

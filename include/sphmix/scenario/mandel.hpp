@@ -190,6 +190,9 @@ inline MandelResult run_mandel(const MandelCase& c, const std::function<void(dou
   ConsolidationScenario s_run = s;
   if (c.start_undrained) s_run.load.ramp_time = 0;  // the plate holds σ from the start
   auto step = make_paper_step<Midpoint>(make_mandel_boundaries(s_run, r.dt, c.smooth_ramp), s);
+  // The drained free sides are under tension: the paper's artificial stress would pull them
+  // outwards (terms::SoilArtificialStress, 5.4–5.9 % of p₀ at the centre); this form does not.
+  step.template term<terms::SoilArtificialStress>() = terms::SoilArtificialStress::lattice_free();
   auto& box = std::get<0>(step.boundaries().handlers);
   Plate<2>& plate = box.plates()[0];
 

@@ -12,8 +12,9 @@ option(SPHMIX_BUILD_BENCHMARKS "Build the sphmix benchmarks" ${PROJECT_IS_TOP_LE
 option(SPHMIX_OPENMP "Use OpenMP for parallel particle loops" ON)
 option(SPHMIX_WERROR "Treat warnings as errors in sphmix's own targets" OFF)
 option(SPHMIX_VERIFY_HEADERS "Compile every public header on its own" ${PROJECT_IS_TOP_LEVEL})
-# The sanitizer configuration sets this: test cases tagged [long] (minutes under ASan, and their
-# code paths are run by the shorter cases) are left to the release and clang configurations.
+# The sanitizer configurations (asan, clang-asan) set this: test cases tagged [long] (minutes
+# under ASan, and their code paths are run by the shorter cases) are left to the release and
+# clang configurations.
 option(SPHMIX_SKIP_LONG_TESTS "ctest skips Catch2 test cases tagged [long]" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -91,7 +91,8 @@ Run& reference(int k = 0) {
 
 TEST_CASE("a restarted run continues bit for bit, servo drained plate included", "[checkpoint][restart]") {
   // Checkpoints right after an extra evaluation (step 100), in the middle of a Verlet-list
-  // period (step 113), and just before the end (step 239); the friction variant at 173.
+  // period (step 113), and just before the end (step 239); the friction variant at the first step from 173 on whose
+  // contact rows have a tangential part.
   const auto [k, at] = GENERATE(table<int, long>({{0, 100L}, {0, 113L}, {0, kTotal - 1}, {1, 173L}, {2, 113L}}));
   Run& a = reference(k);
   // The run must exercise what is restored: the servo has moved the plate, water has drained
@@ -104,21 +105,28 @@ TEST_CASE("a restarted run continues bit for bit, servo drained plate included",
   Run b(variant(k));
   b.advance(at);
   if (k == 1) {
-    // With friction the contact rows carried into the next step have a tangential part.
-    const auto rows = b.plate().state().soil_contact;
-    REQUIRE_FALSE(rows.empty());
-    REQUIRE(std::any_of(rows.begin(), rows.end(), [](const auto& row) { return row.second[0] != 0.0; }));
+    // With friction the contact rows carried into the next step have a tangential part. The
+    // plate's contact with the skeleton comes and goes from step to step (the servo holds it
+    // within a few micrometres), and on which steps depends on round-off: step on from `at`
+    // to the first step whose rows have a tangential part.
+    auto tangential = [&b] {
+      const auto rows = b.plate().state().soil_contact;
+      return std::any_of(rows.begin(), rows.end(), [](const auto& row) { return row.second[0] != 0.0; });
+    };
+    while (!tangential() && b.steps < at + 20) b.advance(1);
+    REQUIRE(tangential());
   }
+  const long at_checkpoint = b.steps;
   const double removed_at_checkpoint = b.plate().removed_water_mass();
   const std::string bytes = b.checkpoint();
 
   Run c(variant(k));  // a fresh process, in effect
   c.restore(bytes);
-  REQUIRE(c.steps == at);
+  REQUIRE(c.steps == at_checkpoint);
   REQUIRE(c.m.time == b.m.time);
-  c.advance(kTotal - at);
+  c.advance(kTotal - at_checkpoint);
 
-  INFO("variant " << k << ", checkpoint after step " << at);
+  INFO("variant " << k << ", checkpoint after step " << at_checkpoint);
   CHECK(c.m.time == a.m.time);
   CHECK(first_difference(a.m.soil, c.m.soil) == "");
   CHECK(first_difference(a.m.water, c.m.water) == "");

@@ -54,6 +54,24 @@ void parallel_for(index_t n, F&& f, index_t min_parallel = kParallelMin) {
   }
 }
 
+/// to ← the n values from `from` on (to resized to n), in parallel for large n: the
+/// per-step copies of a two-phase step (states at t_n, rates kept for the trapezoidal rule)
+/// are several megabytes at 10⁵ particles, and serial they capped the two-thread speed-up.
+template <class It, class V>
+void parallel_copy(It from, index_t n, V& to) {
+  to.resize(n);
+  parallel_for(
+      n, [&](index_t i) { to[i] = from[static_cast<std::ptrdiff_t>(i)]; }, kParallelMinCheap);
+}
+
+/// to ← n copies of value (to resized to n), in parallel for large n.
+template <class V>
+void parallel_fill(V& to, index_t n, const typename V::value_type& value) {
+  to.resize(n);
+  parallel_for(
+      n, [&](index_t i) { to[i] = value; }, kParallelMinCheap);
+}
+
 /// max(init, f(0), …, f(n − 1)) with std::max, NaN values of f ignored as std::max(acc, NaN)
 /// ignores them: the result is the largest non-NaN value, whatever the thread count.
 template <class T, class F>

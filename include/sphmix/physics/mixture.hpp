@@ -255,12 +255,12 @@ struct Mixture {
   void clear_rates() {
     const index_t ns = soil.owned_size();
     const index_t nw = water.owned_size();
-    soil_acc.assign(ns, vec::Zero());
-    soil_drho.assign(ns, T(0));
-    soil_dn.assign(ns, T(0));
-    soil_dstress.assign(ns, Mat3<T>::Zero());
-    water_acc.assign(nw, vec::Zero());
-    water_drho.assign(nw, T(0));
+    parallel_fill(soil_acc, ns, vec::Zero());
+    parallel_fill(soil_drho, ns, T(0));
+    parallel_fill(soil_dn, ns, T(0));
+    parallel_fill(soil_dstress, ns, Mat3<T>::Zero());
+    parallel_fill(water_acc, nw, vec::Zero());
+    parallel_fill(water_drho, nw, T(0));
   }
 
   /// Kernel-gradient correction matrices L (Bonet & Lok 1999) and the corrected velocity

@@ -6,7 +6,7 @@
 /// Mixture `m` (gather loops over owned particles, halo particles as neighbours). A term may
 /// also provide `time_step_limit(m)` (the largest stable Δt it allows) and
 /// `implicit_update(m, dt, v_soil, v_water)` (a velocity correction applied after the explicit
-/// kick, used by the implicit drag). Sign convention: σ′ tension positive, p compression
+/// kick to the owned particles' entries of v_soil, v_water, used by the implicit drag). Sign convention: σ′ tension positive, p compression
 /// positive. i, j: soil; a, b: water; V = m/ρ.
 ///
 /// Every soil–water interaction is evaluated pairwise with the same expression from both
@@ -700,48 +700,39 @@ struct DarcyDrag {
   void implicit_update(M& m, typename M::scalar_type dt, std::vector<typename M::vec>& vs,
                        std::vector<typename M::vec>& vw) const {
     if (integration != DragIntegration::implicit) return;
-    using T = typename M::scalar_type;
     using vec = typename M::vec;
     const auto& ms = m.soil.template get<field::Mass>();
     const auto& mw = m.water.template get<field::Mass>();
-    // A held skeleton is infinitely heavy: 1/m_i = 0.
-    auto inv_ms = [&](index_t i) { return m.soil_held ? T(0) : T(1) / ms[i]; };
-    // C_i/m_i and C_a/m_a once per particle (the same expressions as per pair: the same bits).
-    rate_s_.resize(m.soil.owned_size());
-    rate_w_.resize(m.water.owned_size());
-    parallel_for(
-        m.soil.owned_size(), [&](index_t i) { rate_s_[i] = total_s_[i] * inv_ms(i); }, kParallelMinCheap);
-    parallel_for(
-        m.water.owned_size(), [&](index_t a) { rate_w_[a] = total_w_[a] / mw[a]; }, kParallelMinCheap);
-    auto impulse = [&](index_t i, index_t a, T c) {
-      const T denom = T(1) + dt * (rate_s_[i] + rate_w_[a]);
-      return vec(c * dt * (vw[a] - vs[i]) / denom);
-    };
-    // Gather both sides from the velocities before the update, then apply.
+    const index_t ns = m.soil.owned_size();
+    const index_t na = m.water.owned_size();
+    impulse_factors(m, dt);
+    // Gather both sides from the velocities before the update, then apply. The pair's impulse
+    // g_ia (v_a − v_i) has the same bits from both lists (g is), so momentum is exact.
     auto& dv_soil = m.scratch.vec_a;
     auto& dv_water = m.scratch.vec_b;
-    dv_soil.resize(m.soil.owned_size());
-    dv_water.resize(m.water.owned_size());
-    parallel_for(m.soil.owned_size(), [&](index_t i) {
+    dv_soil.resize(ns);
+    dv_water.resize(na);
+    parallel_for(ns, [&](index_t i) {
       vec sum = vec::Zero();
       for (index_t k = m.soil_water.begin(i); k < m.soil_water.end(i); ++k) {
         const index_t a = m.soil_water[k].j;
-        if (a < m.water.owned_size()) sum += impulse(i, a, c_soil_[k]);
+        if (a < na) sum += g_soil_[k] * (vw[a] - vs[i]);
       }
-      dv_soil[i] = sum * inv_ms(i);
+      // A held skeleton is infinitely heavy: 1/m_i = 0.
+      dv_soil[i] = m.soil_held ? vec::Zero().eval() : vec(sum / ms[i]);
     });
-    parallel_for(m.water.owned_size(), [&](index_t a) {
+    parallel_for(na, [&](index_t a) {
       vec sum = vec::Zero();
       for (index_t k = m.water_soil.begin(a); k < m.water_soil.end(a); ++k) {
         const index_t i = m.water_soil[k].j;
-        if (i < m.soil.owned_size()) sum += impulse(i, a, c_water_[k]);
+        if (i < ns) sum += g_water_[k] * (vw[a] - vs[i]);
       }
       dv_water[a] = -sum / mw[a];
     });
     parallel_for(
-        vs.size(), [&](index_t i) { vs[i] += dv_soil[i]; }, kParallelMinCheap);
+        ns, [&](index_t i) { vs[i] += dv_soil[i]; }, kParallelMinCheap);
     parallel_for(
-        vw.size(), [&](index_t a) { vw[a] += dv_water[a]; }, kParallelMinCheap);
+        na, [&](index_t a) { vw[a] += dv_water[a]; }, kParallelMinCheap);
   }
 
   /// Explicit stability limit 2/β (infinite for the implicit treatment).
@@ -793,6 +784,7 @@ struct DarcyDrag {
     parallel_for(
         na, [&](index_t a) { fw[a] = T(2) * gw * m.water_volume[a] * nw[a] * nw[a]; }, kParallelMinCheap);
     auto coef = [&](index_t i, index_t a, T w) { return m.soil_volume[i] * fw[a] * w / (sum_s_[i] + sum_w_[a]); };
+    factors_valid_ = false;
     c_soil_.resize(m.soil_water.size());
     c_water_.resize(m.water_soil.size());
     total_s_.resize(ns);
@@ -815,8 +807,55 @@ struct DarcyDrag {
     });
   }
 
+  // The pairwise implicit update over dt: the pair's relative velocity w relaxes by
+  // w ← w/(1 + dt (C_i/m_i + C_a/m_a)), i.e. the impulse on the soil particle is
+  // g_ia (v_a − v_i) with g_ia = c_ia dt/(1 + dt (C_i/m_i + C_a/m_a)). g depends on the
+  // coefficients and dt only, so the two or three updates a step makes with the same
+  // coefficients and dt (velocity Verlet: the second kick, the next step's first kick and its
+  // prediction) share one computation of it and need no division per pair.
+  template <class M>
+  void impulse_factors(M& m, typename M::scalar_type dt) const {
+    using T = typename M::scalar_type;
+    if (factors_valid_ && factors_dt_ == double(dt) && factors_held_ == m.soil_held) return;
+    const auto& ms = m.soil.template get<field::Mass>();
+    const auto& mw = m.water.template get<field::Mass>();
+    const index_t ns = m.soil.owned_size();
+    const index_t na = m.water.owned_size();
+    rate_s_.resize(ns);
+    rate_w_.resize(na);
+    // C_i/m_i and C_a/m_a once per particle; a held skeleton is infinitely heavy (1/m_i = 0).
+    parallel_for(
+        ns, [&](index_t i) { rate_s_[i] = m.soil_held ? T(0) : total_s_[i] / ms[i]; }, kParallelMinCheap);
+    parallel_for(
+        na, [&](index_t a) { rate_w_[a] = total_w_[a] / mw[a]; }, kParallelMinCheap);
+    auto factor = [&](index_t i, index_t a, T c) { return c * dt / (T(1) + dt * (rate_s_[i] + rate_w_[a])); };
+    g_soil_.resize(c_soil_.size());
+    g_water_.resize(c_water_.size());
+    parallel_for(ns, [&](index_t i) {
+      for (index_t k = m.soil_water.begin(i); k < m.soil_water.end(i); ++k) {
+        const index_t a = m.soil_water[k].j;
+        if (a < na) g_soil_[k] = factor(i, a, c_soil_[k]);
+      }
+    });
+    parallel_for(na, [&](index_t a) {
+      for (index_t k = m.water_soil.begin(a); k < m.water_soil.end(a); ++k) {
+        const index_t i = m.water_soil[k].j;
+        if (i < ns) g_water_[k] = factor(i, a, c_water_[k]);
+      }
+    });
+    factors_valid_ = true;
+    factors_dt_ = double(dt);
+    factors_held_ = m.soil_held;
+  }
+
   // Workspace of the current evaluation (mutable: a term is a value policy, this is scratch).
-  mutable std::vector<double> sum_s_, sum_w_, total_s_, total_w_, c_soil_, c_water_, rate_s_, rate_w_;
+  // The impulse factors g are valid for the coefficients of the last evaluation, factors_dt_
+  // and factors_held_.
+  mutable std::vector<double> sum_s_, sum_w_, total_s_, total_w_, c_soil_, c_water_, rate_s_, rate_w_, g_soil_,
+      g_water_;
+  mutable bool factors_valid_ = false;
+  mutable double factors_dt_ = 0.0;
+  mutable bool factors_held_ = false;
 };
 
 /// Newtonian viscous stress of the water (eq. 24–25), τ = μ_f (L + Lᵀ − ⅔ tr L I), and its

@@ -256,7 +256,7 @@ class SteppingPolicyWith {
   template <class M>
   static void record_rates_state(M& m) {
     const auto owned = [](const auto& column, std::size_t n, auto& to) {
-      to.assign(column.begin(), column.begin() + std::ptrdiff_t(n));
+      parallel_copy(column.begin(), n, to);
     };
     const std::size_t ns = m.soil.owned_size(), nw = m.water.owned_size();
     auto& r = m.rates_state;
@@ -280,14 +280,14 @@ class SteppingPolicyWith {
     const auto& xw = m.water.template get<field::Position>();
     const auto& vw = m.water.template get<field::Velocity>();
     const auto& rw = m.water.template get<field::Density>();
-    m.x0_soil.assign(xs.begin(), xs.begin() + std::ptrdiff_t(ns));
-    m.v0_soil.assign(vs.begin(), vs.begin() + std::ptrdiff_t(ns));
-    m.rho0_soil.assign(rs.begin(), rs.begin() + std::ptrdiff_t(ns));
-    m.n0_soil.assign(nsp.begin(), nsp.begin() + std::ptrdiff_t(ns));
-    m.s0_soil.assign(ss.begin(), ss.begin() + std::ptrdiff_t(ns));
-    m.x0_water.assign(xw.begin(), xw.begin() + std::ptrdiff_t(nw));
-    m.v0_water.assign(vw.begin(), vw.begin() + std::ptrdiff_t(nw));
-    m.rho0_water.assign(rw.begin(), rw.begin() + std::ptrdiff_t(nw));
+    parallel_copy(xs.begin(), ns, m.x0_soil);
+    parallel_copy(vs.begin(), ns, m.v0_soil);
+    parallel_copy(rs.begin(), ns, m.rho0_soil);
+    parallel_copy(nsp.begin(), ns, m.n0_soil);
+    parallel_copy(ss.begin(), ns, m.s0_soil);
+    parallel_copy(xw.begin(), nw, m.x0_water);
+    parallel_copy(vw.begin(), nw, m.v0_water);
+    parallel_copy(rw.begin(), nw, m.rho0_water);
   }
 
   template <class M>
@@ -342,12 +342,12 @@ class SteppingPolicyWith {
     auto& xw = m.water.template get<field::Position>();
     auto& vw = m.water.template get<field::Velocity>();
     // Rates at t_n, kept for the trapezoidal correction.
-    m.acc0_soil.assign(m.soil_acc.begin(), m.soil_acc.end());
-    m.acc0_water.assign(m.water_acc.begin(), m.water_acc.end());
-    m.drho0_soil.assign(m.soil_drho.begin(), m.soil_drho.end());
-    m.dn0_soil.assign(m.soil_dn.begin(), m.soil_dn.end());
-    m.ds0_soil.assign(m.soil_dstress.begin(), m.soil_dstress.end());
-    m.drho0_water.assign(m.water_drho.begin(), m.water_drho.end());
+    parallel_copy(m.soil_acc.begin(), m.soil_acc.size(), m.acc0_soil);
+    parallel_copy(m.water_acc.begin(), m.water_acc.size(), m.acc0_water);
+    parallel_copy(m.soil_drho.begin(), m.soil_drho.size(), m.drho0_soil);
+    parallel_copy(m.soil_dn.begin(), m.soil_dn.size(), m.dn0_soil);
+    parallel_copy(m.soil_dstress.begin(), m.soil_dstress.size(), m.ds0_soil);
+    parallel_copy(m.water_drho.begin(), m.water_drho.size(), m.drho0_water);
 
     kick(m, half);
     m.drift_weight = T(1);  // x_{n+1} = x_n + Δt v½: a velocity change Δv moves x by Δt Δv
@@ -365,14 +365,14 @@ class SteppingPolicyWith {
       // evaluated at v½, and those rates are not reused: they are not the rates at the state
       // the next step starts from (v_{n+1}, not v½), so that step evaluates afresh.
       evaluate(m);
-      m.v_half_soil.assign(vs.begin(), vs.begin() + std::ptrdiff_t(m.soil.owned_size()));
-      m.v_half_water.assign(vw.begin(), vw.begin() + std::ptrdiff_t(m.water.owned_size()));
+      parallel_copy(vs.begin(), m.soil.owned_size(), m.v_half_soil);
+      parallel_copy(vw.begin(), m.water.owned_size(), m.v_half_water);
       second_kick(m, half);
       return;
     }
     // Predicted velocities for the evaluation at t_{n+1}.
-    m.v_half_soil.assign(vs.begin(), vs.begin() + std::ptrdiff_t(ns));
-    m.v_half_water.assign(vw.begin(), vw.begin() + std::ptrdiff_t(nw));
+    parallel_copy(vs.begin(), ns, m.v_half_soil);
+    parallel_copy(vw.begin(), nw, m.v_half_water);
     if (!m.soil_held)
       parallel_for(
           ns, [&](index_t i) { vs[i] = m.v_half_soil[i] + half * m.acc0_soil[i]; }, kParallelMinCheap);
@@ -406,22 +406,25 @@ class SteppingPolicyWith {
     second_kick(m, half);
   }
 
-  // v_{n+1} = v½ + Δt/2 a_{n+1}, then the implicit corrections over Δt/2 (owned particles).
+  // v_{n+1} = v½ + Δt/2 a_{n+1}, then the implicit corrections over Δt/2 (owned particles),
+  // written into the owned entries of the velocity columns (implicit updates read and write
+  // only those; the halo's entries are the evaluation's copies, rebuilt at the next one).
   template <class M>
   void second_kick(M& m, typename M::scalar_type half) {
     auto& vs = m.soil.template get<field::Velocity>();
     auto& vw = m.water.template get<field::Velocity>();
     const index_t ns = m.soil.owned_size();
     const index_t nw = m.water.owned_size();
-    std::vector<typename M::vec> s(m.v_half_soil), w(m.v_half_water);
-    if (!m.soil_held)
+    if (m.soil_held) {
       parallel_for(
-          ns, [&](index_t i) { s[i] += half * m.soil_acc[i]; }, kParallelMinCheap);
+          ns, [&](index_t i) { vs[i] = m.v_half_soil[i]; }, kParallelMinCheap);
+    } else {
+      parallel_for(
+          ns, [&](index_t i) { vs[i] = m.v_half_soil[i] + half * m.soil_acc[i]; }, kParallelMinCheap);
+    }
     parallel_for(
-        nw, [&](index_t a) { w[a] += half * m.water_acc[a]; }, kParallelMinCheap);
-    implicit(m, half, s, w);
-    std::copy(s.begin(), s.end(), vs.begin());
-    std::copy(w.begin(), w.end(), vw.begin());
+        nw, [&](index_t a) { vw[a] = m.v_half_water[a] + half * m.water_acc[a]; }, kParallelMinCheap);
+    implicit(m, half, vs, vw);
   }
 
   // The predictor–corrector midpoint scheme, two evaluations per step:

@@ -20,7 +20,9 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <stdexcept>
 
 namespace sphmix {
 
@@ -715,8 +717,8 @@ struct DarcyDrag {
     parallel_for(ns, [&](index_t i) {
       vec sum = vec::Zero();
       for (index_t k = m.soil_water.begin(i); k < m.soil_water.end(i); ++k) {
-        const index_t a = m.soil_water[k].j;
-        if (a < na) sum += g_soil_[k] * (vw[a] - vs[i]);
+        const std::uint32_t a = j_soil_[k];
+        if (a != kNotOwned) sum += g_soil_[k] * (vw[a] - vs[i]);
       }
       // A held skeleton is infinitely heavy: 1/m_i = 0.
       dv_soil[i] = m.soil_held ? vec::Zero().eval() : vec(sum / ms[i]);
@@ -724,8 +726,8 @@ struct DarcyDrag {
     parallel_for(na, [&](index_t a) {
       vec sum = vec::Zero();
       for (index_t k = m.water_soil.begin(a); k < m.water_soil.end(a); ++k) {
-        const index_t i = m.water_soil[k].j;
-        if (i < ns) sum += g_water_[k] * (vw[a] - vs[i]);
+        const std::uint32_t i = j_water_[k];
+        if (i != kNotOwned) sum += g_water_[k] * (vw[a] - vs[i]);
       }
       dv_water[a] = -sum / mw[a];
     });
@@ -821,6 +823,9 @@ struct DarcyDrag {
     const auto& mw = m.water.template get<field::Mass>();
     const index_t ns = m.soil.owned_size();
     const index_t na = m.water.owned_size();
+    if (ns >= kNotOwned || na >= kNotOwned)
+      throw std::length_error("sphmix: DarcyDrag: the implicit update indexes particles with 32 bits; " +
+                              std::to_string(ns) + " soil and " + std::to_string(na) + " water particles");
     rate_s_.resize(ns);
     rate_w_.resize(na);
     // C_i/m_i and C_a/m_a once per particle; a held skeleton is infinitely heavy (1/m_i = 0).
@@ -831,15 +836,19 @@ struct DarcyDrag {
     auto factor = [&](index_t i, index_t a, T c) { return c * dt / (T(1) + dt * (rate_s_[i] + rate_w_[a])); };
     g_soil_.resize(c_soil_.size());
     g_water_.resize(c_water_.size());
+    j_soil_.resize(c_soil_.size());
+    j_water_.resize(c_water_.size());
     parallel_for(ns, [&](index_t i) {
       for (index_t k = m.soil_water.begin(i); k < m.soil_water.end(i); ++k) {
         const index_t a = m.soil_water[k].j;
+        j_soil_[k] = a < na ? std::uint32_t(a) : kNotOwned;
         if (a < na) g_soil_[k] = factor(i, a, c_soil_[k]);
       }
     });
     parallel_for(na, [&](index_t a) {
       for (index_t k = m.water_soil.begin(a); k < m.water_soil.end(a); ++k) {
         const index_t i = m.water_soil[k].j;
+        j_water_[k] = i < ns ? std::uint32_t(i) : kNotOwned;
         if (i < ns) g_water_[k] = factor(i, a, c_water_[k]);
       }
     });
@@ -853,6 +862,11 @@ struct DarcyDrag {
   // and factors_held_.
   mutable std::vector<double> sum_s_, sum_w_, total_s_, total_w_, c_soil_, c_water_, rate_s_, rate_w_, g_soil_,
       g_water_;
+  // The neighbour indices of the pairs again, as 4 bytes each (kNotOwned for halo
+  // neighbours): the implicit update runs three times per velocity Verlet step and streams only
+  // these and g, not the 40-byte pairs.
+  static constexpr std::uint32_t kNotOwned = 0xffffffffu;
+  mutable std::vector<std::uint32_t> j_soil_, j_water_;
   mutable bool factors_valid_ = false;
   mutable double factors_dt_ = 0.0;
   mutable bool factors_held_ = false;

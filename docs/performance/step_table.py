@@ -12,7 +12,8 @@ best = {}
 for path in sys.argv[1:]:
     for b in json.load(open(path))["benchmarks"]:
         m = re.match(r"BM_step/(\d)D/N:(\w+)/threads:(\d)", b["name"])
-        if not m or b.get("error_occurred"):
+        # Repetitions' aggregates (mean, median, stddev, cv) are not runs.
+        if not m or b.get("error_occurred") or b.get("run_type") == "aggregate":
             continue
         key = (int(m.group(1)), int(b["N"]), int(m.group(3)))
         if key not in best or b["real_time"] < best[key]["real_time"]:

@@ -29,6 +29,8 @@
 #include <cstring>
 #include <fstream>
 #include <memory>
+#include <numeric>
+#include <random>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -104,6 +106,29 @@ struct Case2 {
     const auto s = scenario_2d(nominal);
     dt = sphmix::consolidation_time_step(s, m).dt;
     step = sphmix::make_consolidation_step(s, dt);
+  }
+};
+
+// The 2-D case with its particles numbered at random (both phases; a fixed seed), as a set
+// generated in an arbitrary order or mixed by a flow would be; and that set put back in
+// spatial order (SteppingPolicyWith::sort_particles) before its first step.
+void shuffle_particles(sphmix::ConsolidationMixture& m) {
+  std::mt19937 rng(2026);
+  auto order = [&rng](index_t n) {
+    std::vector<index_t> o(n);
+    std::iota(o.begin(), o.end(), index_t(0));
+    std::shuffle(o.begin(), o.end(), rng);
+    return o;
+  };
+  m.reorder(order(m.soil.owned_size()), order(m.water.owned_size()));
+}
+struct Case2Shuffled : Case2 {
+  explicit Case2Shuffled(long nominal) : Case2(nominal) { shuffle_particles(m); }
+};
+struct Case2Sorted : Case2 {
+  explicit Case2Sorted(long nominal) : Case2(nominal) {
+    shuffle_particles(m);
+    step.sort_particles(m);
   }
 };
 
@@ -266,6 +291,11 @@ void BM_step(benchmark::State& state, long nominal, int threads, sphmix::Integra
       c.step.invalidate();
     }
   } restore{c, saved};
+  // One untimed step first: after invalidate() velocity Verlet evaluates the rates at the
+  // start of its next step as well (they carry from step to step otherwise), so timing from
+  // here counted one evaluation too many in the first iteration (4 evaluations for 3 steps at
+  // 10⁶, where only 3 iterations run). Every timed step is a steady one.
+  c.step.step(c.m, c.dt);
   const index_t searches = c.m.soil_search.searches + c.m.water_search.searches;
   const index_t refreshes = c.m.soil_search.refreshes + c.m.water_search.refreshes;
   double updates = 0;
@@ -470,9 +500,24 @@ void register_dim(int dim) {
 
 }  // namespace
 
+// Spatial order: the shuffled and the re-sorted 2-D sets (10³, the smoke test's size, to 10⁵).
+void register_order() {
+  for (long n : {1000L, 10000L, 100000L}) {
+    for (int t : {1, 2}) {
+      size_run(benchmark::RegisterBenchmark(case_name("BM_step_shuffled", 2, n, t).c_str(), BM_step<Case2Shuffled>, n,
+                                            t, Case2::scheme()),
+               2, n);
+      size_run(benchmark::RegisterBenchmark(case_name("BM_step_sorted", 2, n, t).c_str(), BM_step<Case2Sorted>, n, t,
+                                            Case2::scheme()),
+               2, n);
+    }
+  }
+}
+
 int main(int argc, char** argv) {
   return sphmix_bench::run(argc, argv, "0.2", [] {
     register_dim<Case2>(2);
+    register_order();
     register_dim<Case3>(3);
   });
 }

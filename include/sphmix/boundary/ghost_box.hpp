@@ -49,6 +49,10 @@ class GhostBox {
   void after_step(M& m, T dt) {
     for (auto& p : plates_) p.after_step(m, dt);
   }
+  template <class M>
+  void on_reorder(const M& m, const std::vector<index_t>& soil_new_index, const std::vector<index_t>& water_new_index) {
+    for (auto& p : plates_) p.on_reorder(m, soil_new_index, water_new_index);
+  }
 
  private:
   static std::vector<WallPlane<Dim, T>> with_plates(std::vector<WallPlane<Dim, T>> walls,

@@ -111,6 +111,14 @@ class Plate {
     contact_sizes_ = st.contact_sizes;
   }
 
+  /// The last step's contact rows follow a reorder of the particles (new_index[old]), so
+  /// that constrain_predicted applies them to the same particles.
+  template <class M>
+  void on_reorder(const M&, const std::vector<index_t>& soil_new_index, const std::vector<index_t>& water_new_index) {
+    for (auto& row : soil_contact_) row.first = soil_new_index.at(row.first);
+    for (auto& row : water_contact_) row.first = water_new_index.at(row.first);
+  }
+
   [[nodiscard]] const Options& options() const { return o_; }
   [[nodiscard]] const Vec<Dim, T>& point() const { return o_.point; }
   [[nodiscard]] const std::vector<PlateRecord<T>>& history() const { return history_; }

@@ -263,6 +263,9 @@ class CellList {
   /// that sorts a particle set spatially.
   [[nodiscard]] const std::vector<index_t>& order() const { return index_; }
 
+  /// The cell of built particle i, as its position in the row-major order of cells.
+  [[nodiscard]] std::size_t cell_index(index_t i) const { return cell_of_[i]; }
+
  private:
   /// Particles per build chunk below which another thread is not worth waking.
   static constexpr index_t kMinChunk = 16384;

@@ -16,6 +16,8 @@
 #include <sphmix/physics/materials.hpp>
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -173,6 +175,34 @@ struct Mixture {
   void invalidate_lists() {
     soil_search.valid = false;
     water_search.valid = false;
+  }
+
+  /// Reorders the owned particles (afterwards soil particle k is the old soil_order[k], water
+  /// likewise; ParticleSet::permute) between steps, with the halo cleared. The pair lists are
+  /// searched again at the next evaluation. Whatever else holds particle indices across steps
+  /// must follow (SteppingPolicyWith::sort_particles does, for its handlers and terms, and
+  /// drops its cached rates).
+  void reorder(const std::vector<index_t>& soil_order, const std::vector<index_t>& water_order) {
+    if (soil_order.size() != soil.owned_size() || water_order.size() != water.owned_size())
+      throw std::invalid_argument("sphmix: Mixture::reorder: the orders list " + std::to_string(soil_order.size()) +
+                                  " soil and " + std::to_string(water_order.size()) + " water particles, the mixture has " +
+                                  std::to_string(soil.owned_size()) + " and " + std::to_string(water.owned_size()));
+    auto check = [](const std::vector<index_t>& order, const char* phase) {
+      std::vector<char> seen(order.size(), 0);
+      for (index_t k : order) {
+        if (k >= order.size() || seen[k])
+          throw std::invalid_argument(std::string("sphmix: Mixture::reorder: the ") + phase +
+                                      " order is not a permutation (index " + std::to_string(k) + ")");
+        seen[k] = 1;
+      }
+    };
+    check(soil_order, "soil");
+    check(water_order, "water");
+    soil.clear_halo();
+    water.clear_halo();
+    soil.permute(soil_order);
+    water.permute(water_order);
+    invalidate_lists();
   }
 
   /// Extends an owned-only field to the halo: scalars are copied, vectors rotated (R v),

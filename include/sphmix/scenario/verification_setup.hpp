@@ -135,7 +135,8 @@ namespace terms {
 /// row, chosen once) share the force σ(t) A along −n (σ compression positive, n the outward
 /// normal of the surface, A its area: m per metre in 2-D, m² in 3-D). At a drained surface the
 /// total stress is the effective stress, so a load on the skeleton alone is the whole load.
-/// The indices refer to owned soil particles, which the stepping policy never reorders.
+/// The indices refer to owned soil particles; they follow the stepping policy's reorders
+/// (on_reorder).
 template <int Dim>
 struct SurfaceTraction {
   static constexpr const char* name = "surface traction";
@@ -143,6 +144,11 @@ struct SurfaceTraction {
   Vec<Dim, double> outward = Vec<Dim, double>::UnitY();
   double area = 1;
   std::function<double(double)> stress = [](double) { return 0.0; };
+
+  template <class M>
+  void on_reorder(const M&, const std::vector<index_t>& soil_new_index, const std::vector<index_t>&) {
+    for (index_t& i : particles) i = soil_new_index.at(i);
+  }
 
   template <class M>
   void accumulate(M& m) const {

@@ -13,6 +13,7 @@
 /// (fold, in the listed order) → boundary measurements.
 
 #include <sphmix/boundary/concepts.hpp>
+#include <sphmix/neighbour/spatial_order.hpp>
 #include <sphmix/physics/terms.hpp>
 
 #include <algorithm>
@@ -193,9 +194,61 @@ class SteppingPolicyWith {
     return out;
   }
 
+  /// Spatial sorting (neighbour/spatial_order.hpp): when > 0, every step first measures each
+  /// phase's spatial_disorder (cells of the pair lists' search radius) and, if either exceeds
+  /// this fraction, sorts both (sort_particles). A lattice stays below a few per cent and a
+  /// randomly numbered set is near ½; a flow that mixes its particles raises it gradually.
+  /// 0 (the default): never. The check is a function of the state alone, so a restarted run
+  /// sorts where the uninterrupted one did. Code outside the policy that keeps particle
+  /// indices from step to step (probes, index lists of a scenario) must follow the reorders
+  /// itself, or leave this at 0.
+  double sort_threshold = 0.0;
+
+  /// Puts the owned particles of both phases in spatial order between steps (Mixture::reorder)
+  /// and lets every handler and term that keeps particle indices follow: those with
+  /// `on_reorder(m, soil_new_index, water_new_index)` are called with new_index[old]. The
+  /// cached rates are dropped (the next step evaluates afresh) and the pair lists searched
+  /// again. Results change only by round-off (sums in another order).
+  template <class M>
+  void sort_particles(M& m) {
+    using T = typename M::scalar_type;
+    m.soil.clear_halo();
+    m.water.clear_halo();
+    const T cell = m.kernel.support_radius() + m.skin;
+    const std::vector<index_t> so = spatial_order(m.soil.template get<field::Position>(), m.soil.owned_size(), cell);
+    const std::vector<index_t> wo = spatial_order(m.water.template get<field::Position>(), m.water.owned_size(), cell);
+    m.reorder(so, wo);
+    const std::vector<index_t> si = inverse_order(so);
+    const std::vector<index_t> wi = inverse_order(wo);
+    boundaries_.each([&](auto& h) {
+      if constexpr (requires { h.on_reorder(m, si, wi); }) h.on_reorder(m, si, wi);
+    });
+    std::apply(
+        [&](auto&... t) {
+          (
+              [&] {
+                if constexpr (requires { t.on_reorder(m, si, wi); }) t.on_reorder(m, si, wi);
+              }(),
+              ...);
+        },
+        terms_);
+    cached_ = false;
+    ++sorts_;
+  }
+
+  /// How many times sort_particles has run (by sort_threshold or by hand).
+  [[nodiscard]] index_t sorts() const { return sorts_; }
+
   /// Advances m by dt. A held skeleton (m.soil_held) keeps its positions and velocities.
   template <class M>
   void step(M& m, typename M::scalar_type dt) {
+    if (sort_threshold > 0) {
+      using T = typename M::scalar_type;
+      const T cell = m.kernel.support_radius() + m.skin;
+      if (spatial_disorder(m.soil.template get<field::Position>(), m.soil.owned_size(), cell) > sort_threshold ||
+          spatial_disorder(m.water.template get<field::Position>(), m.water.owned_size(), cell) > sort_threshold)
+        sort_particles(m);
+    }
     if (kind() == IntegratorKind::velocity_verlet) {
       verlet_step(m, dt);
     } else {
@@ -519,6 +572,7 @@ class SteppingPolicyWith {
 
   B boundaries_;
   std::tuple<Terms...> terms_;
+  index_t sorts_ = 0;
   bool cached_ = false;
 };
 

@@ -14,6 +14,7 @@
 
 #include <sphmix/neighbour/cell_list.hpp>
 
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <vector>

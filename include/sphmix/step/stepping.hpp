@@ -199,7 +199,8 @@ class SteppingPolicyWith {
   /// this fraction, sorts both (sort_particles). A lattice stays below a few per cent and a
   /// randomly numbered set is near ½; a flow that mixes its particles raises it gradually.
   /// 0 (the default): never. The check is a function of the state alone, so a restarted run
-  /// sorts where the uninterrupted one did. Code outside the policy that keeps particle
+  /// sorts where the uninterrupted one did. It costs one cell-list build per phase and step:
+  /// 0.69 ms per 10⁵ particles (bench_core BM_cell_list_build), about 0.5 % of a 2-D step. Code outside the policy that keeps particle
   /// indices from step to step (probes, index lists of a scenario) must follow the reorders
   /// itself, or leave this at 0.
   double sort_threshold = 0.0;

@@ -1,11 +1,14 @@
 #pragma once
 /// \file
-/// Parallel loops. With OpenMP enabled, iterations are split statically between threads;
-/// without it they run in order. Every sphmix loop is a *gather*: iteration i writes only the
+/// Parallel loops. With OpenMP enabled, iterations are split statically between
+/// omp_get_max_threads() threads of a persistent team (parallel/team.hpp; cheaper to start and
+/// join than an OpenMP region, and it carries a loop body's exception to the caller), or of
+/// OpenMP regions if SPHMIX_OPENMP_REGIONS is defined; without OpenMP they run in order. Every sphmix loop is a *gather*: iteration i writes only the
 /// entries of particle i, summing its own neighbours in a fixed order, so results are
 /// bit-for-bit identical for any thread count (and whether a loop runs serially or not).
 
 #include <sphmix/core/types.hpp>
+#include <sphmix/parallel/team.hpp>
 
 #include <algorithm>
 #include <cstddef>
@@ -17,9 +20,10 @@
 
 namespace sphmix {
 
-/// Loops with fewer iterations than this run on the calling thread: starting and joining an
-/// OpenMP team costs a few microseconds, more than a few hundred particles' neighbour sums
-/// gain from a second thread (docs/performance.md, "The full two-phase step").
+/// Loops with fewer iterations than this run on the calling thread: starting and joining a
+/// loop on two threads costs about a microsecond with the team (3.7 µs with OpenMP regions),
+/// more than a couple of hundred particles' neighbour sums gain from a second thread
+/// (docs/performance.md, "The full two-phase step").
 inline constexpr index_t kParallelMin = 256;
 /// The same for loops that do only a few operations per particle (copies, kicks, drifts).
 inline constexpr index_t kParallelMinCheap = 16384;
@@ -39,12 +43,19 @@ template <class F>
 void parallel_for(index_t n, F&& f, index_t min_parallel = kParallelMin) {
   const auto count = static_cast<std::ptrdiff_t>(n);
 #if defined(_OPENMP)
-  if (n >= min_parallel && omp_get_max_threads() > 1 && !omp_in_parallel()) {
+  if (n >= min_parallel && !omp_in_parallel()) {
+    const int threads = omp_get_max_threads();
+    if (threads > 1) {
+#if defined(SPHMIX_OPENMP_REGIONS)
 #pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t i = 0; i < count; ++i) {
-      f(static_cast<index_t>(i));
+      for (std::ptrdiff_t i = 0; i < count; ++i) {
+        f(static_cast<index_t>(i));
+      }
+      return;
+#else
+      if (detail::Team::instance().run(n, f, threads)) return;
+#endif
     }
-    return;
   }
 #else
   (void)min_parallel;

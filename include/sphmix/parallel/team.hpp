@@ -1,0 +1,172 @@
+#pragma once
+/// \file
+/// A persistent team of worker threads for parallel_for, cheaper to start and join than an
+/// OpenMP parallel region.
+///
+/// Why: a two-phase step runs some 35 parallel loops, and at the paper's 800 particles per
+/// phase each one is only 10–30 µs of work. On this project's 2-core machine, libgomp took
+/// 3.6–3.7 µs to start and join a region (two regions per iteration of a 1000-element loop,
+/// against one region running both loops: 7.3 µs against 5.3 µs), so the team's start and
+/// join were some 15 % of a two-thread step. Here a start is one store that the spinning
+/// workers see, and a join is one counter that the caller spins on (docs/performance.md,
+/// "Session 8").
+///
+/// How: the calling thread publishes the loop (a type-erased chunk function and its range),
+/// bumps an epoch counter and runs the first chunk itself; each worker runs its own fixed
+/// chunk [n t / T, n (t + 1) / T) and counts down. The split is static, as OpenMP's
+/// schedule(static), and every sphmix loop is a gather, so results stay bit-identical for any
+/// number of threads. Idle workers spin for a while (the gaps between a step's loops are a
+/// few microseconds) and then sleep on the epoch (C++20 atomic wait), so a program that stops
+/// stepping, or does serial work for long, does not keep a core busy.
+///
+/// Thread count: OpenMP's (omp_get_max_threads(), so OMP_NUM_THREADS and set_threads still
+/// decide it); the team is rebuilt when it changes. One caller at a time: a parallel_for
+/// called while another thread holds the team, from inside a team loop, or inside an OpenMP
+/// parallel region runs serially on its caller. An exception thrown by a loop body on any
+/// thread is rethrown on the caller once every thread has finished its chunk (the first one
+/// thrown; the others are dropped).
+
+#include <sphmix/core/types.hpp>
+
+#include <atomic>
+#include <cstdint>
+#include <exception>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
+namespace sphmix::detail {
+
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  _mm_pause();
+#elif defined(__aarch64__)
+  asm volatile("yield");
+#endif
+}
+
+class Team {
+ public:
+  /// The process's team (created on first use, joined at exit).
+  static Team& instance() {
+    static Team team;
+    return team;
+  }
+
+  Team(const Team&) = delete;
+  Team& operator=(const Team&) = delete;
+  ~Team() { resize(1); }
+
+  /// Runs f(i) for i in [0, n) on `threads` threads (the caller and threads − 1 workers).
+  /// Returns false, having run nothing, if the team is in use (another caller, or a loop
+  /// body of this one): the caller then runs the loop itself.
+  template <class F>
+  bool run(index_t n, F& f, int threads) {
+    if (in_team_loop()) return false;
+    std::unique_lock<std::mutex> lock(busy_, std::try_to_lock);
+    if (!lock.owns_lock()) return false;
+    if (threads != size_) resize(threads);
+    chunk_ = [](void* ctx, index_t begin, index_t end) {
+      F& body = *static_cast<F*>(ctx);
+      for (index_t i = begin; i < end; ++i) body(i);
+    };
+    ctx_ = const_cast<void*>(static_cast<const void*>(std::addressof(f)));
+    n_ = n;
+    error_ = nullptr;
+    remaining_.store(size_ - 1, std::memory_order_relaxed);
+    // seq_cst store, then the sleepers count: pairs with the worker's seq_cst increment before
+    // it waits, so either it sees the new epoch or this sees it asleep (and wakes it).
+    epoch_.fetch_add(1, std::memory_order_seq_cst);
+    if (sleepers_.load(std::memory_order_seq_cst) > 0) epoch_.notify_all();
+    work(0);
+    while (remaining_.load(std::memory_order_acquire) != 0) cpu_relax();
+    if (error_) std::rethrow_exception(error_);
+    return true;
+  }
+
+  /// Threads of the team, the caller included (1 before first use).
+  [[nodiscard]] int size() const { return size_; }
+
+ private:
+  Team() = default;
+
+  // Spins of an idle worker before it sleeps: some 10⁴ pause instructions, tens of
+  // microseconds, longer than the gaps between a step's loops and far shorter than a
+  // program's serial phases (output, set-up).
+  static constexpr int kSpins = 1 << 14;
+
+  static bool& in_team_loop() {
+    thread_local bool flag = false;
+    return flag;
+  }
+
+  void work(int t) {
+    const index_t begin = n_ * static_cast<index_t>(t) / static_cast<index_t>(size_);
+    const index_t end = n_ * static_cast<index_t>(t + 1) / static_cast<index_t>(size_);
+    in_team_loop() = true;
+    try {
+      chunk_(ctx_, begin, end);
+    } catch (...) {
+      std::lock_guard<std::mutex> guard(error_mutex_);
+      if (!error_) error_ = std::current_exception();
+    }
+    in_team_loop() = false;
+  }
+
+  void worker(int t, std::uint32_t seen) {
+    for (;;) {
+      std::uint32_t e = epoch_.load(std::memory_order_acquire);
+      for (int spin = 0; e == seen; e = epoch_.load(std::memory_order_acquire)) {
+        if (++spin < kSpins) {
+          cpu_relax();
+        } else {
+          sleepers_.fetch_add(1, std::memory_order_seq_cst);
+          epoch_.wait(seen, std::memory_order_seq_cst);
+          sleepers_.fetch_sub(1, std::memory_order_relaxed);
+          spin = 0;
+        }
+      }
+      seen = e;
+      if (stop_) return;
+      work(t);
+      remaining_.fetch_sub(1, std::memory_order_acq_rel);
+    }
+  }
+
+  // Joins the workers and starts threads − 1 new ones (none for threads ≤ 1).
+  void resize(int threads) {
+    if (!workers_.empty()) {
+      stop_ = true;
+      epoch_.fetch_add(1, std::memory_order_seq_cst);
+      epoch_.notify_all();
+      for (std::thread& w : workers_) w.join();
+      workers_.clear();
+      stop_ = false;
+    }
+    size_ = threads < 1 ? 1 : threads;
+    const std::uint32_t now = epoch_.load(std::memory_order_relaxed);
+    for (int t = 1; t < size_; ++t) workers_.emplace_back([this, t, now] { worker(t, now); });
+  }
+
+  std::mutex busy_;
+  std::vector<std::thread> workers_;
+  int size_ = 1;
+  // The published loop; written by the caller before the epoch's release, read by the workers
+  // after its acquire.
+  void (*chunk_)(void*, index_t, index_t) = nullptr;
+  void* ctx_ = nullptr;
+  index_t n_ = 0;
+  bool stop_ = false;
+  std::exception_ptr error_;
+  std::mutex error_mutex_;
+  alignas(64) std::atomic<std::uint32_t> epoch_{0};
+  alignas(64) std::atomic<int> remaining_{0};
+  alignas(64) std::atomic<int> sleepers_{0};
+};
+
+}  // namespace sphmix::detail

@@ -11,7 +11,7 @@ target_link_libraries(bench_core PRIVATE sphmix::sphmix sphmix_warnings benchmar
 # A seconds-long smoke run of the smallest cases, for CI: `ctest -L bench`.
 if(SPHMIX_BUILD_TESTS)
   add_test(NAME bench_core_smoke
-           COMMAND bench_core --benchmark_filter=N:1e3/|BM_kernel --benchmark_min_time=0.01)
+           COMMAND bench_core --benchmark_filter=N:1e3/|BM_kernel|BM_loop --benchmark_min_time=0.01)
   set_tests_properties(bench_core_smoke PROPERTIES LABELS "bench")
 endif()
 

@@ -10,7 +10,7 @@
 // count is the counter `N`. Every rate is per second of wall-clock time (UseRealTime).
 //
 // Full run:  ./bench_core                       (about 3 minutes on 2 cores)
-// CI smoke:  ./bench_core --benchmark_filter='N:1e3/|BM_kernel' --benchmark_min_time=0.01
+// CI smoke:  ./bench_core --benchmark_filter='N:1e3/|BM_kernel|BM_loop' --benchmark_min_time=0.01
 #include "bench_main.hpp"
 
 #include <sphmix/kernel/cubic_spline.hpp>
@@ -372,7 +372,35 @@ void register_dim() {
   }
 }
 
+// The cost of starting and joining one parallel loop: 1 000 iterations of a multiply-add
+// (about 0.3 µs of work on one thread), through parallel_for (the thread team) and through
+// an OpenMP region with the same static split. The difference per iteration of the benchmark
+// is what each of a step's ~35 loops pays on top of its work.
+void BM_loop_start_join(benchmark::State& state, bool openmp_region, int threads) {
+  sphmix::set_threads(threads);
+  std::vector<double> a(1000, 1.0), b(1000, 2.0);
+  const auto n = static_cast<sphmix::index_t>(a.size());
+  for (auto _ : state) {
+    if (openmp_region) {
+#if defined(_OPENMP)
+#pragma omp parallel for schedule(static)
+#endif
+      for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n); ++i)
+        a[static_cast<std::size_t>(i)] += 1e-9 * b[static_cast<std::size_t>(i)];
+    } else {
+      sphmix::parallel_for(n, [&](sphmix::index_t i) { a[i] += 1e-9 * b[i]; });
+    }
+    benchmark::ClobberMemory();
+  }
+  state.counters["threads"] = sphmix::max_threads();
+}
+
 }  // namespace
+
+BENCHMARK_CAPTURE(BM_loop_start_join, team/threads:1, false, 1)->UseRealTime();
+BENCHMARK_CAPTURE(BM_loop_start_join, team/threads:2, false, 2)->UseRealTime();
+BENCHMARK_CAPTURE(BM_loop_start_join, openmp_region/threads:1, true, 1)->UseRealTime();
+BENCHMARK_CAPTURE(BM_loop_start_join, openmp_region/threads:2, true, 2)->UseRealTime();
 
 BENCHMARK_TEMPLATE(BM_kernel, sphmix::WendlandC2<2>)->Name("BM_kernel/wendland_c2/2D");
 BENCHMARK_TEMPLATE(BM_kernel, sphmix::WendlandC2<3>)->Name("BM_kernel/wendland_c2/3D");

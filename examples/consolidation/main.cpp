@@ -220,8 +220,8 @@ int run(const Options& opt) {
   }
   // ---- particles and stepping policy ----------------------------------------------------
   ConsolidationMixture m = make_consolidation_mixture(s);
-  // numerics.threads = 0: as many threads as the problem size repays (one at the paper's 1 600
-  // particles; see threads_for).
+  // numerics.threads = 0: as many threads as the problem size repays (two at the paper's 1 600
+  // particles on a 2-core machine; see threads_for).
   set_threads(s.numerics.threads > 0 ? s.numerics.threads : threads_for(m.soil.owned_size() + m.water.owned_size()));
   // The time step: adaptive from the coupled wave speed (and viscosity, drag), or the fixed
   // one requested, which must not exceed the stability limit.
@@ -648,7 +648,7 @@ int main(int argc, char** argv) {
   app.add_option("--spacing", opt.spacing, "Particle spacing in m (overrides geometry.spacing)")->check(positive);
   app.add_option("--end-time", opt.end_time, "Simulated time in s (overrides numerics.end_time)")->check(positive);
   app.add_option("--threads", opt.threads,
-                 "OpenMP threads, 0 = automatic: one per 5000 particles, at most all (overrides numerics.threads)")
+                 "OpenMP threads, 0 = automatic: one per 500 particles, at most all (overrides numerics.threads)")
       ->check(non_negative);
   app.add_flag("!--no-plots", opt.plots, "Do not run gnuplot for the PNG figures");
   app.add_flag("!--no-vtu", opt.vtu, "Do not write VTU snapshots");

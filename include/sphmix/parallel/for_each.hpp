@@ -103,12 +103,13 @@ T parallel_max(index_t n, T init, F&& f) {
   return out;
 }
 
-/// Particles per thread below which another thread costs more than it gains. Every rate
-/// evaluation runs some sixty parallel loops; at the paper's 1 600 particles a team's start,
-/// barrier and (with OMP_WAIT_POLICY=passive) wake-up cost more than the loop, so two threads
-/// ran the consolidation case 1.3–4.8× slower than one on this 2-core machine, while at 10⁴
-/// particles per phase two threads gave 1.7–1.9× (docs/performance.md, "Threads").
-inline constexpr index_t kParticlesPerThread = 5000;
+/// Particles per thread below which another thread costs more than it gains. A step runs
+/// some 35 parallel loops. With an OpenMP region per loop (3.7 µs to start and join on this
+/// 2-core machine) two threads ran the paper's 1 600 particles slower than one, and this was
+/// 5000; with the thread team (about a microsecond) two threads run the paper case 1.15–1.4×
+/// faster than one, and the 2 × 512-particle layer 1.07–1.4× (docs/performance.md,
+/// "Session 8"). Below kParallelMin particles per phase the loops run serially anyway.
+inline constexpr index_t kParticlesPerThread = 500;
 
 /// Threads worth using for `particles` particles: one per `per_thread`, at least one, at most
 /// what OpenMP would use now (so OMP_NUM_THREADS still caps it).

@@ -78,13 +78,13 @@ class Team {
     ctx_ = const_cast<void*>(static_cast<const void*>(std::addressof(f)));
     n_ = n;
     error_ = nullptr;
-    remaining_.store(size_ - 1, std::memory_order_relaxed);
     // seq_cst store, then the sleepers count: pairs with the worker's seq_cst increment before
     // it waits, so either it sees the new epoch or this sees it asleep (and wakes it).
-    epoch_.fetch_add(1, std::memory_order_seq_cst);
+    const std::uint32_t epoch = epoch_.fetch_add(1, std::memory_order_seq_cst) + 1;
     if (sleepers_.load(std::memory_order_seq_cst) > 0) epoch_.notify_all();
     work(0);
-    while (remaining_.load(std::memory_order_acquire) != 0) cpu_relax();
+    for (const Done& d : done_)
+      while (d.epoch.load(std::memory_order_acquire) != epoch) cpu_relax();
     if (error_) std::rethrow_exception(error_);
     return true;
   }
@@ -134,7 +134,7 @@ class Team {
       seen = e;
       if (stop_) return;
       work(t);
-      remaining_.fetch_sub(1, std::memory_order_acq_rel);
+      done_[static_cast<std::size_t>(t - 1)].epoch.store(e, std::memory_order_release);
     }
   }
 
@@ -150,22 +150,30 @@ class Team {
     }
     size_ = threads < 1 ? 1 : threads;
     const std::uint32_t now = epoch_.load(std::memory_order_relaxed);
+    done_ = std::vector<Done>(static_cast<std::size_t>(size_ - 1));
+    for (Done& d : done_) d.epoch.store(now, std::memory_order_relaxed);
     for (int t = 1; t < size_; ++t) workers_.emplace_back([this, t, now] { worker(t, now); });
   }
 
   std::mutex busy_;
   std::vector<std::thread> workers_;
   int size_ = 1;
-  // The published loop; written by the caller before the epoch's release, read by the workers
-  // after its acquire.
+  std::exception_ptr error_;
+  std::mutex error_mutex_;
+  // The published loop, written by the caller before the epoch's release and read by the
+  // workers after its acquire, shares the epoch's cache line: a worker that sees the new epoch
+  // has the loop too, one line transfer instead of two.
+  alignas(64) std::atomic<std::uint32_t> epoch_{0};
+  bool stop_ = false;
   void (*chunk_)(void*, index_t, index_t) = nullptr;
   void* ctx_ = nullptr;
   index_t n_ = 0;
-  bool stop_ = false;
-  std::exception_ptr error_;
-  std::mutex error_mutex_;
-  alignas(64) std::atomic<std::uint32_t> epoch_{0};
-  alignas(64) std::atomic<int> remaining_{0};
+  // The last epoch each worker finished, one cache line each: a worker's store and the
+  // caller's load are the only traffic on it.
+  struct alignas(64) Done {
+    std::atomic<std::uint32_t> epoch{0};
+  };
+  std::vector<Done> done_;
   alignas(64) std::atomic<int> sleepers_{0};
 };
 

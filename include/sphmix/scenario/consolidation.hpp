@@ -97,7 +97,7 @@ struct ConsolidationScenario {
         terms::DiffusionForm::antuono;  ///< numerics.diffusion_form: "antuono" | "paper"
     double gravity = 0.0;               ///< numerics.gravity: downward magnitude g [m/s²]
     double time_step = 0.0;             ///< numerics.time_step: fixed requested Δt [s]; 0 = adaptive
-    int threads = 0;                    ///< numerics.threads: 0 = automatic (one per 5000 particles, at most all cores)
+    int threads = 0;                    ///< numerics.threads: 0 = automatic (one per 500 particles, at most all cores)
     bool operator==(const Numerics&) const = default;
   };
   struct Output {
@@ -242,7 +242,7 @@ void for_each_field(S& s, F&& f) {
   f("numerics", "gravity", s.numerics.gravity, "gravitational acceleration, downward [m/s^2], >= 0");
   f("numerics", "time_step", s.numerics.time_step, "fixed time step [s], >= 0; 0 = adaptive");
   f("numerics", "threads", s.numerics.threads,
-    "worker threads, >= 0; 0 = automatic (one per 5000 particles, at most all cores)");
+    "worker threads, >= 0; 0 = automatic (one per 500 particles, at most all cores)");
   f("output", "directory", s.output.directory, "output directory (relative to the working directory)");
   f("output", "profile_times", s.output.profile_times, "times of depth profiles [s], increasing, in [0, end_time]");
   f("output", "profile_spacing", s.output.profile_spacing, "sampling interval of the profiles along depth [m], > 0");
@@ -481,7 +481,7 @@ inline void validate(const ConsolidationScenario& s) {
   if (s.numerics.threads < 0) {
     throw ScenarioError(
         "numerics.threads = " + std::to_string(s.numerics.threads) +
-            " is outside the allowed range [0, inf) (0 = automatic: one per 5000 particles, at most all cores)",
+            " is outside the allowed range [0, inf) (0 = automatic: one per 500 particles, at most all cores)",
         "numerics.threads");
   }
   // [output]

@@ -1,6 +1,8 @@
 // parallel_for's thread team (parallel/team.hpp): every index once, static contiguous chunks
 // with the caller's first, exceptions carried to the caller, nested and concurrent calls run
 // serially instead of deadlocking, and the team wakes after sleeping and follows set_threads.
+// ctest runs it with OMP_WAIT_POLICY=passive (workers sleep after every loop); run by hand, the
+// workers spin between loops first.
 #include <sphmix/parallel/for_each.hpp>
 
 #include <catch2/catch.hpp>

@@ -17,7 +17,8 @@
 /// schedule(static), and every sphmix loop is a gather, so results stay bit-identical for any
 /// number of threads. Idle workers spin for a while (the gaps between a step's loops are a
 /// few microseconds) and then sleep on the epoch (C++20 atomic wait), so a program that stops
-/// stepping, or does serial work for long, does not keep a core busy.
+/// stepping, or does serial work for long, does not keep a core busy; with
+/// OMP_WAIT_POLICY=passive they sleep at once.
 ///
 /// Thread count: OpenMP's (omp_get_max_threads(), so OMP_NUM_THREADS and set_threads still
 /// decide it); the team is rebuilt when it changes. One caller at a time: a parallel_for
@@ -29,10 +30,13 @@
 #include <sphmix/core/types.hpp>
 
 #include <atomic>
+#include <cctype>
 #include <cstdint>
+#include <cstdlib>
 #include <exception>
 #include <memory>
 #include <mutex>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -95,10 +99,23 @@ class Team {
  private:
   Team() = default;
 
-  // Spins of an idle worker before it sleeps: some 10⁴ pause instructions, tens of
-  // microseconds, longer than the gaps between a step's loops and far shorter than a
-  // program's serial phases (output, set-up).
+  // Spins of an idle worker before it sleeps: some 10⁴ pause instructions, a fraction of a
+  // millisecond, longer than the gaps between a step's loops and far shorter than a
+  // program's serial phases (output, set-up). OMP_WAIT_POLICY=passive (as OpenMP reads it,
+  // case-insensitive) makes idle workers sleep at once: every loop then pays a wake-up, which
+  // is what passive asks for when other programs want the cores (ctest runs two at a time).
   static constexpr int kSpins = 1 << 14;
+
+  static int spin_budget() {
+    const char* policy = std::getenv("OMP_WAIT_POLICY");
+    if (policy == nullptr) return kSpins;
+    const std::string_view want = "passive";
+    std::string_view got(policy);
+    if (got.size() != want.size()) return kSpins;
+    for (std::size_t k = 0; k < want.size(); ++k)
+      if (std::tolower(static_cast<unsigned char>(got[k])) != want[k]) return kSpins;
+    return 0;
+  }
 
   static bool& in_team_loop() {
     thread_local bool flag = false;
@@ -119,10 +136,11 @@ class Team {
   }
 
   void worker(int t, std::uint32_t seen) {
+    const int spins = spin_budget();
     for (;;) {
       std::uint32_t e = epoch_.load(std::memory_order_acquire);
       for (int spin = 0; e == seen; e = epoch_.load(std::memory_order_acquire)) {
-        if (++spin < kSpins) {
+        if (++spin < spins) {
           cpu_relax();
         } else {
           sleepers_.fetch_add(1, std::memory_order_seq_cst);

@@ -3,9 +3,10 @@
 /// Parallel loops. With OpenMP enabled, iterations are split statically between
 /// omp_get_max_threads() threads of a persistent team (parallel/team.hpp; cheaper to start and
 /// join than an OpenMP region, and it carries a loop body's exception to the caller), or of
-/// OpenMP regions if SPHMIX_OPENMP_REGIONS is defined; without OpenMP they run in order. Every sphmix loop is a *gather*: iteration i writes only the
-/// entries of particle i, summing its own neighbours in a fixed order, so results are
-/// bit-for-bit identical for any thread count (and whether a loop runs serially or not).
+/// OpenMP regions if SPHMIX_OPENMP_REGIONS is defined; without OpenMP they run in order.
+/// Every sphmix loop is a *gather*: iteration i writes only the entries of particle i,
+/// summing its own neighbours in a fixed order, so results are bit-for-bit identical for any
+/// thread count (and whether a loop runs serially or not).
 
 #include <sphmix/core/types.hpp>
 #include <sphmix/parallel/team.hpp>
@@ -21,7 +22,7 @@
 namespace sphmix {
 
 /// Loops with fewer iterations than this run on the calling thread: starting and joining a
-/// loop on two threads costs about a microsecond with the team (3.7 µs with OpenMP regions),
+/// loop on two threads costs about 1.5 µs with the team (3.6 µs with OpenMP regions),
 /// more than a couple of hundred particles' neighbour sums gain from a second thread
 /// (docs/performance.md, "The full two-phase step").
 inline constexpr index_t kParallelMin = 256;
@@ -106,7 +107,7 @@ T parallel_max(index_t n, T init, F&& f) {
 /// Particles per thread below which another thread costs more than it gains. A step runs
 /// some 35 parallel loops. With an OpenMP region per loop (3.7 µs to start and join on this
 /// 2-core machine) two threads ran the paper's 1 600 particles slower than one, and this was
-/// 5000; with the thread team (about a microsecond) two threads run the paper case 1.15–1.4×
+/// 5000; with the thread team (about 1.5 µs) two threads run the paper case 1.15–1.4×
 /// faster than one, and the 2 × 512-particle layer 1.07–1.4× (docs/performance.md,
 /// "Session 8"). Below kParallelMin particles per phase the loops run serially anyway.
 inline constexpr index_t kParticlesPerThread = 500;

@@ -6,16 +6,16 @@
 /// Why: a two-phase step runs some 35 parallel loops, and at the paper's 800 particles per
 /// phase each one is only 10–30 µs of work. On this project's 2-core machine, libgomp took
 /// 3.6–3.7 µs to start and join a region (two regions per iteration of a 1000-element loop,
-/// against one region running both loops: 7.3 µs against 5.3 µs), so the team's start and
-/// join were some 15 % of a two-thread step. Here a start is one store that the spinning
+/// against one region running both loops: 7.3 µs against 5.3 µs), so opening and closing
+/// regions was some 15 % of a two-thread step. Here a start is one store that the spinning
 /// workers see, and a join is one flag per worker that the caller spins on: 1.5 µs for both
 /// on two threads (bench_core BM_loop_start_join; docs/performance.md, "Session 8").
 ///
 /// How: the calling thread publishes the loop (a type-erased chunk function and its range),
 /// bumps an epoch counter and runs the first chunk itself; each worker runs its own fixed
-/// chunk [n t / T, n (t + 1) / T) and then stores the epoch in its done flag. The split is static, as OpenMP's
-/// schedule(static), and every sphmix loop is a gather, so results stay bit-identical for any
-/// number of threads. Idle workers spin for a while (the gaps between a step's loops are a
+/// chunk [n t / T, n (t + 1) / T) and then stores the epoch in its done flag. The split is
+/// static, as OpenMP's schedule(static), and every sphmix loop is a gather, so results stay
+/// bit-identical for any number of threads. Idle workers spin for a while (the gaps between a step's loops are a
 /// few microseconds) and then sleep on the epoch (C++20 atomic wait), so a program that stops
 /// stepping, or does serial work for long, does not keep a core busy; with
 /// OMP_WAIT_POLICY=passive they sleep at once.
@@ -92,9 +92,6 @@ class Team {
     if (error_) std::rethrow_exception(error_);
     return true;
   }
-
-  /// Threads of the team, the caller included (1 before first use).
-  [[nodiscard]] int size() const { return size_; }
 
  private:
   Team() = default;

@@ -242,6 +242,9 @@ int run(const Options& opt) {
   const verification::Biot1D biot(s.geometry.height, s.constrained_modulus(), kf, s.soil.porosity, s.soil.conductivity,
                                   s.water.density * 9.81);
   verification::LoadHistory load;
+  // The history rows' Biot reference, folded forward row by row (O(steps) over a run, not
+  // O(steps²)); it starts afresh by itself after a restart or a rollback of `load`.
+  verification::Biot1D::ResponseCache biot_cache;
   load.add(0.0, 0.0);
 
   // ---- outputs ---------------------------------------------------------------------------
@@ -531,7 +534,7 @@ int run(const Options& opt) {
     if (!within) ls.rise_time = -1;
     if (within && ls.rise_time < 0) ls.rise_time = m.time;
     if (m.time >= ls.next_history - eps) {
-      const auto ref = biot.response(load, m.time);
+      const auto ref = biot.response(load, m.time, biot_cache);
       history.add_row({m.time, plate.measured_stress(), settlement(), outflow(), h, target, ref.settlement,
                        pore_volume0 - pore_volume(), s.geometry.width * ref.drained_volume});
       ls.next_history += s.output.history_interval;

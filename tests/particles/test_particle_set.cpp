@@ -76,3 +76,31 @@ TEST_CASE("halo copies follow owned particles", "[particles]") {
   CHECK(s.size() == 2);
   CHECK(s.halo_size() == 0);
 }
+
+TEST_CASE("halo slots filled in place equal halo copies appended one by one", "[particles]") {
+  Set2 a;
+  for (int k = 0; k < 5; ++k) {
+    const index_t i = a.add(global_id_t(10 + k), Vec<2, double>(k, 2.0 * k));
+    a.get<field::Velocity>(i) = Vec<2, double>(-k, 0.5 * k);
+    a.get<field::Mass>(i) = 1.0 + k;
+  }
+  Set2 b = a;
+  // Appended: images of particles 3, 0, 4 at new positions.
+  const index_t src[3] = {3, 0, 4};
+  for (int k = 0; k < 3; ++k) a.add_halo_copy(src[k], Vec<2, double>(-1.0 - k, 7.0));
+  // Counted first, then written in any order into their slots.
+  const index_t first = b.grow_halo(3);
+  CHECK(first == b.owned_size());
+  CHECK(b.size() == 8);
+  for (int k = 2; k >= 0; --k) b.copy_to_halo(first + index_t(k), src[k], Vec<2, double>(-1.0 - k, 7.0));
+  REQUIRE(a.size() == b.size());
+  for (index_t i = 0; i < a.size(); ++i) {
+    CHECK(a.get<field::GlobalId>(i) == b.get<field::GlobalId>(i));
+    CHECK(a.get<field::Position>(i) == b.get<field::Position>(i));
+    CHECK(a.get<field::Velocity>(i) == b.get<field::Velocity>(i));
+    CHECK(a.get<field::Mass>(i) == b.get<field::Mass>(i));
+  }
+  CHECK(b.get<field::GlobalId>(first) == 13);  // the source's id: a halo copy is the same particle
+  b.clear_halo();
+  CHECK(b.size() == 5);
+}

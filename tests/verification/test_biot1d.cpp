@@ -475,6 +475,76 @@ TEST_CASE("Duhamel vs finite differences for a servo-like noisy history; compres
   }
 }
 
+TEST_CASE("cached response (history rows of a run) equals the direct one, and depends on (load, t) only",
+          "[verification][biot1d]") {
+  // A run's record: the plate stress every 1 ms, lagging 15 kPa with servo noise, with an
+  // unloading jump (two samples at one time) and a pause (a constant stretch) inside.
+  const double dt = 1e-3;
+  const int samples = 3000;
+  LoadHistory h;
+  Noise noise;
+  h.add(0.0, 0.0);
+  std::vector<double> rows;  // the times the cache is asked at, as the example asks
+  for (int i = 1; i <= samples; ++i) {
+    const double t = i * dt;
+    double sigma = kLoad * (1.0 - std::exp(-t / 0.3)) + 50.0 * noise();
+    if (i > 1800) sigma -= 4e3;
+    if (i > 2200 && i < 2400) sigma = 11e3;
+    if (i == 1801) h.add(t, h.samples().back().stress);  // the jump: the old value, then the new
+    h.add(t, sigma);
+    rows.push_back(t);
+    if (i % 7 == 0) rows.push_back(t + 0.4 * dt);  // between samples: a piece clipped at t
+  }
+  rows.push_back(samples * dt + 0.25);  // after the last sample: σ constant
+  // The two differ by rounding only: the direct sum adds each mode's terms one by one, so its
+  // own rounding error is bounded by (terms − 1) ε Σ|term| (recursive summation), and the
+  // cached one groups them by block, with smaller bounds. A term is at most |Δσ| of its event,
+  // so n ε TV(σ) (n samples) bounds both; a lost, doubled or misdecayed event would be off by
+  // about its |Δσ|, some 50 Pa here, eleven orders of magnitude more.
+  double tv = 0.0;
+  for (std::size_t k = 1; k < h.size(); ++k) tv += std::abs(h.samples()[k].stress - h.samples()[k - 1].stress);
+  const double eps = std::numeric_limits<double>::epsilon();
+
+  for (const Biot1D& b : {terzaghi(), compressible()}) {
+    // p̄ = B Σ(…) and s = s_∞ σ − B (H/M) Σ(…), so Δs = (H/M) Δp̄; drained adds (n H/K_f) Δp̄.
+    const double tol_p = static_cast<double>(h.size()) * eps * tv;
+    const double tol_s = tol_p * kH / kM;
+    const double tol_d = tol_p * (kH / kM + kN * kH / b.fluid_bulk_modulus());
+    Biot1D::ResponseCache walked;
+    for (const double t : rows) {
+      // The history as the run knows it at t: samples up to t only.
+      LoadHistory known;
+      for (const auto& smp : h.samples())
+        if (smp.time <= t) known.add(smp.time, smp.stress);
+      const auto direct = b.response(known, t);
+      const auto cached = b.response(known, t, walked);
+      CAPTURE(t);
+      CHECK(std::abs(cached.mean_pressure - direct.mean_pressure) <= tol_p);
+      CHECK(std::abs(cached.settlement - direct.settlement) <= tol_s);
+      CHECK(std::abs(cached.drained_volume - direct.drained_volume) <= tol_d);
+    }
+    // Blocks of 64 samples are complete once the sample ending them is past: (3002 − 1)/64.
+    CHECK(walked.blocks() == (h.size() - 1) / Biot1D::ResponseCache::block_samples);
+    // What a restarted run computes with a fresh cache is bit for bit what the walked one gives.
+    for (const double t : {0.5, 1.8005, 2.3, 3.0}) {
+      Biot1D::ResponseCache fresh;
+      const auto a = b.response(h, t, fresh);
+      const auto c = b.response(h, t, walked);
+      CHECK(a.mean_pressure == c.mean_pressure);
+      CHECK(a.settlement == c.settlement);
+      CHECK(a.drained_volume == c.drained_volume);
+      // Earlier times than the cache has seen, with later samples present: still the direct value.
+      const auto d = b.response(h, t);
+      CHECK(std::abs(c.mean_pressure - d.mean_pressure) <= tol_p);
+    }
+    // A different, shorter history through the same cache: dropped and rebuilt, not misread.
+    const LoadHistory other = LoadHistory::ramp(kLoad, 0.5);
+    const auto r = b.response(other, 1.0, walked);
+    CHECK(walked.blocks() == 0);
+    CHECK(std::abs(r.settlement - b.settlement(other, 1.0)) <= 2.0 * eps * kLoad * kH / kM);
+  }
+}
+
 TEST_CASE("compression keeps jumps, ends and exact lines", "[verification][biot1d]") {
   LoadHistory h;
   for (int i = 0; i <= 100; ++i) h.add(0.01 * i, 1000.0 * i);  // one straight line

@@ -27,6 +27,7 @@
 
 #include <sphmix/physics/mixture.hpp>
 
+#include <bit>
 #include <stdexcept>
 #include <vector>
 
@@ -107,24 +108,42 @@ class MirrorWalls {
   }
 
  private:
+  // Two passes over the owned particles, both parallel: the first finds the walls each one is
+  // near and so how many images it makes, the second writes every image at its place, found
+  // by a prefix sum of the counts. The halo comes out in the order of a serial loop (source
+  // by source, each source's images in subset order), so it is the same for any number of
+  // threads. (Serial, and appended copy by copy, the mirroring was 5–6 % of a two-thread
+  // step of the paper case, the other thread idle; docs/performance.md, "Session 9".)
   template <class M, class Set, class Halo, class Extra>
   void mirror(M& m, Set& set, Halo& halo, bool water, Extra&& extra) const {
     const T reach = m.kernel.support_radius();
     const index_t n = set.owned_size();
     const std::size_t np = planes_.size();
-    for (index_t i = 0; i < n; ++i) {
-      const Vec<Dim, T> x = set.template get<field::Position>(i);
+    const auto& xs = set.template get<field::Position>();
+    near_.resize(n);
+    first_.resize(n + 1);
+    parallel_for(n, [&](index_t i) {
       unsigned near = 0;
       bool outside = false;
       for (std::size_t k = 0; k < np; ++k) {
-        const T d = (x - planes_[k].point).dot(planes_[k].normal);
+        const T d = (xs[i] - planes_[k].point).dot(planes_[k].normal);
         if (d < reach) near |= 1u << k;
         outside = outside || d <= T(0);
       }
-      if (outside && water) continue;  // past a drained plate, on its way out
+      if (outside && water) near = 0;  // past a drained plate, on its way out: no image
+      near_[i] = near;
       // Every non-empty subset of the near walls: single mirrors and corner images.
-      for (unsigned subset = near; subset != 0; subset = (subset - 1) & near) {
-        Vec<Dim, T> xg = x;
+      first_[i + 1] = (index_t(1) << std::popcount(near)) - 1;
+    });
+    first_[0] = 0;
+    for (index_t i = 0; i < n; ++i) first_[i + 1] += first_[i];
+    const index_t g0 = set.grow_halo(first_[n]);
+    const index_t h0 = halo.grow(first_[n]);
+    parallel_for(n, [&](index_t i) {
+      const unsigned near = near_[i];
+      index_t slot = first_[i];
+      for (unsigned subset = near; subset != 0; subset = (subset - 1) & near, ++slot) {
+        Vec<Dim, T> xg = xs[i];
         Vec<Dim, T> vg = set.template get<field::Velocity>(i);
         Mat<Dim, T> r = Mat<Dim, T>::Identity();
         int sign = 1;
@@ -151,12 +170,13 @@ class MirrorWalls {
           }
           vg = pl.velocity + rel;
         }
-        const index_t g = set.add_halo_copy(i, xg);
+        const index_t g = g0 + slot;
+        set.copy_to_halo(g, i, xg);
         set.template get<field::Velocity>(g) = vg;
         extra(set, i, g, embed3<Dim, T>(r) + corner3<Dim, T>(), sign, shift);
-        halo.add(i, r, subset);
+        halo.set(h0 + slot, i, r, subset);
       }
-    }
+    });
   }
 
   // The 3 × 3 reflection of a 2-D reflection keeps z (embed3 leaves a zero there).
@@ -169,6 +189,10 @@ class MirrorWalls {
 
   std::vector<WallPlane<Dim, T>> planes_;
   Slip slip_;
+  // Scratch of the current mirroring (a wall is a value policy; this is workspace): the walls
+  // each owned particle is near, and where its first image goes.
+  mutable std::vector<unsigned> near_;
+  mutable std::vector<index_t> first_;
 };
 
 }  // namespace sphmix

@@ -103,6 +103,23 @@ class ParticleSet {
     return i;
   }
 
+  /// Appends `count` halo slots, to be filled with copy_to_halo, and returns the index of the
+  /// first. For handlers that count their halo copies first and then write them in parallel,
+  /// each at a known index (MirrorWalls): the columns grow once, not once per copy and column.
+  index_t grow_halo(index_t count) {
+    const index_t first = size();
+    for_each_column([n = first + count](auto& c) { c.resize(n); });
+    return first;
+  }
+
+  /// Makes halo slot g (from grow_halo) a copy of particle `src`, with every field equal, then
+  /// moved to `position`. Copies into distinct slots may run concurrently.
+  void copy_to_halo(index_t g, index_t src, const vector_type& position) {
+    assert(g >= owned_ && g < size() && src < size());
+    for_each_column([g, src](auto& c) { c[g] = c[src]; });
+    get<field::Position>(g) = position;
+  }
+
   /// Drops every halo copy.
   void clear_halo() {
     for_each_column([this](auto& c) { c.resize(owned_); });

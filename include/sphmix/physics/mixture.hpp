@@ -131,6 +131,20 @@ struct Mixture {
       rotation.push_back(r);
       planes.push_back(plane_bits);
     }
+    /// Appends `count` entries, to be filled with set(), and returns the index of the first
+    /// (the parallel counterpart of add, as ParticleSet::grow_halo is of add_halo_copy).
+    index_t grow(index_t count) {
+      const index_t first = source.size();
+      source.resize(first + count);
+      rotation.resize(first + count);
+      planes.resize(first + count);
+      return first;
+    }
+    void set(index_t k, index_t src, const mat& r, unsigned plane_bits) {
+      source[k] = src;
+      rotation[k] = r;
+      planes[k] = plane_bits;
+    }
     /// Bits of halo particle h (an index into the whole set, past the owned ones).
     [[nodiscard]] unsigned planes_of(index_t h, index_t owned) const { return h < owned ? 0u : planes[h - owned]; }
   };

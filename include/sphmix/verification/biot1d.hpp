@@ -115,12 +115,16 @@ class LoadHistory {
   /// Appends a sample. `time` must be finite and not earlier than the last sample's; equal
   /// times record a jump.
   void add(double time, double stress) {
-    detail::require(std::isfinite(time) && std::isfinite(stress),
-                    "LoadHistory::add: time and stress must be finite, got (" + detail::number(time) + ", " +
-                        detail::number(stress) + ")");
-    detail::require(samples_.empty() || time >= samples_.back().time,
-                    "LoadHistory::add: time " + detail::number(time) + " is earlier than the last sample's " +
-                        detail::number(samples_.empty() ? 0.0 : samples_.back().time));
+    // The messages are built only on failure: a run adds a sample every step, and formatting
+    // four numbers each time cost more than the rest of add.
+    if (!(std::isfinite(time) && std::isfinite(stress))) {
+      detail::require(false, "LoadHistory::add: time and stress must be finite, got (" + detail::number(time) + ", " +
+                                 detail::number(stress) + ")");
+    }
+    if (!(samples_.empty() || time >= samples_.back().time)) {
+      detail::require(false, "LoadHistory::add: time " + detail::number(time) + " is earlier than the last sample's " +
+                                 detail::number(samples_.back().time));
+    }
     samples_.push_back({time, stress});
   }
 
@@ -413,21 +417,40 @@ class Biot1D {
     double mean_pressure;   ///< [Pa]
     double drained_volume;  ///< [m]
   };
-  [[nodiscard]] TopResponse response(const LoadHistory& load, double t) const {
-    const Modes md = modes(load, t);
-    // Σ (2/M_m²)/λ_m = (H²/c_v) Σ 2/M_m⁴ = H²/(3 c_v): closed form of the current slope's part.
-    double sum = md.jump_now + md.slope_now * height_ * height_ / (3.0 * cv_);
-    for (std::size_t m = 0; m < md.v.size(); ++m) {
-      const double mm = detail::eigenvalue(m);
-      sum += 2.0 / (mm * mm) * md.v[m];
-    }
-    const double s0 = initial_settlement();
-    const double sf = final_settlement();
-    TopResponse r{};
-    r.settlement = sf * load.stress(t) - (sf - s0) * sum;
-    r.mean_pressure = efficiency_ * sum;
-    r.drained_volume = r.settlement - porosity_ / fluid_modulus_ * height_ * r.mean_pressure;
-    return r;
+  [[nodiscard]] TopResponse response(const LoadHistory& load, double t) const { return top(load, t, modes(load, t)); }
+
+  /// What response(load, t, cache) keeps between calls: the history cut into blocks of
+  /// block_samples samples, each block's events reduced to modal amplitudes at the block's end.
+  class ResponseCache {
+   public:
+    ResponseCache() = default;
+    /// Samples per block.
+    static constexpr std::size_t block_samples = 64;
+    /// Blocks reduced so far.
+    [[nodiscard]] std::size_t blocks() const { return blocks_.size(); }
+
+   private:
+    friend class Biot1D;
+    struct Block {
+      double time;            // the end of the block's last piece [s]
+      std::vector<double> a;  // modal amplitudes of its events at `time`, as many modes as asked for
+    };
+    std::vector<Block> blocks_;
+    std::size_t seen_ = 0;                // samples of the history at the last call
+    LoadHistory::Sample last_{0.0, 0.0};  // and the last of them (a check that it only grew)
+  };
+
+  /// response(load, t) for a history that grows (LoadHistory::add), as a run's history rows ask
+  /// for it. The events of each complete block of samples are summed once into modal amplitudes
+  /// at the block's end, kept in `cache`; a call then decays those to t and sums only the
+  /// events of the samples after the last complete block, O(blocks + block_samples × modes)
+  /// instead of O(all samples × modes) (which made the reference quadratic in the length of a
+  /// run). The result equals response(load, t) to round-off and depends on load and t alone,
+  /// not on the calls before (the blocks are fixed by the sample index), so a restarted run
+  /// reproduces it bit for bit. A history shorter than at the last call, or whose sample that
+  /// was last then has changed, drops the cache (the same result, at the full cost once).
+  [[nodiscard]] TopResponse response(const LoadHistory& load, double t, ResponseCache& cache) const {
+    return top(load, t, modes(load, t, cache));
   }
 
  private:
@@ -454,30 +477,51 @@ class Biot1D {
     Kind kind;
   };
 
+  [[nodiscard]] TopResponse top(const LoadHistory& load, double t, const Modes& md) const {
+    // Σ (2/M_m²)/λ_m = (H²/c_v) Σ 2/M_m⁴ = H²/(3 c_v): closed form of the current slope's part.
+    double sum = md.jump_now + md.slope_now * height_ * height_ / (3.0 * cv_);
+    for (std::size_t m = 0; m < md.v.size(); ++m) {
+      const double mm = detail::eigenvalue(m);
+      sum += 2.0 / (mm * mm) * md.v[m];
+    }
+    const double s0 = initial_settlement();
+    const double sf = final_settlement();
+    TopResponse r{};
+    r.settlement = sf * load.stress(t) - (sf - s0) * sum;
+    r.mean_pressure = efficiency_ * sum;
+    r.drained_volume = r.settlement - porosity_ / fluid_modulus_ * height_ * r.mean_pressure;
+    return r;
+  }
+
   void check_depth(double z, const char* where) const {
     detail::require(z >= 0.0 && z <= height_, std::string("Biot1D::") + where + ": depth " + detail::number(z) +
                                                   " is outside [0, H = " + detail::number(height_) + "]");
   }
 
-  [[nodiscard]] Modes modes(const LoadHistory& load, double t) const {
-    detail::require(!std::isnan(t), "Biot1D: time is NaN");
-    Modes md;
-    const auto s = load.samples();
-    if (s.empty() || t < s.front().time) {
-      return md;
-    }
-    // k = number of samples with time ≤ t (≥ 1 here).
-    const std::size_t k = static_cast<std::size_t>(
+  using Samples = std::span<const LoadHistory::Sample>;
+
+  // The jump at sample jj: from 0 at the first sample, else from an equal-time predecessor.
+  static double jump_at(Samples s, std::size_t jj) {
+    if (jj == 0) return s[0].stress;
+    return s[jj].time == s[jj - 1].time ? s[jj].stress - s[jj - 1].stress : 0.0;
+  }
+
+  // Number of samples with time ≤ t.
+  static std::size_t samples_until(Samples s, double t) {
+    return static_cast<std::size_t>(
         std::upper_bound(s.begin(), s.end(), t, [](double x, const LoadHistory::Sample& a) { return x < a.time; }) -
         s.begin());
+  }
 
-    // Events newest first, so their ages are non-decreasing and each mode can stop at the first
-    // event old enough to have decayed below round-off.
-    std::vector<Event> events;
-    events.reserve(2 * k);
-    for (std::size_t jj = k; jj-- > 0;) {
+  // The events seen at time t of the first k samples (those with time ≤ t), newest first, so
+  // that their ages do not decrease and each mode can stop at the first event old enough to
+  // have decayed below round-off; the jump at t and the slope of the piece ending at t go to
+  // md. Events are numbered 2 jj (the jump at sample jj) and 2 jj + 1 (the piece from sample jj
+  // to jj + 1); those numbered below `from` are left out (already in a ResponseCache).
+  static void collect(Samples s, double t, std::size_t k, std::size_t from, Modes& md, std::vector<Event>& events) {
+    for (std::size_t jj = k; jj-- > from / 2;) {
       // The piece from sample jj to jj + 1 (clipped at t), if it has started and has length.
-      if (jj + 1 < s.size() && s[jj].time < s[jj + 1].time && s[jj].time < t) {
+      if (2 * jj + 1 >= from && jj + 1 < s.size() && s[jj].time < s[jj + 1].time && s[jj].time < t) {
         const double r = (s[jj + 1].stress - s[jj].stress) / (s[jj + 1].time - s[jj].time);
         const double end = std::min(s[jj + 1].time, t);
         if (end == t) {
@@ -487,13 +531,7 @@ class Biot1D {
           events.push_back({t - end, end - s[jj].time, r, Kind::piece});
         }
       }
-      // The jump at sample jj: from 0 at the first sample, else from an equal-time predecessor.
-      double jump = 0.0;
-      if (jj == 0) {
-        jump = s[0].stress;
-      } else if (s[jj].time == s[jj - 1].time) {
-        jump = s[jj].stress - s[jj - 1].stress;
-      }
+      const double jump = 2 * jj >= from ? jump_at(s, jj) : 0.0;
       if (jump != 0.0) {
         if (s[jj].time == t) {
           md.jump_now += jump;
@@ -502,18 +540,16 @@ class Biot1D {
         }
       }
     }
-    if (events.empty()) {
-      return md;
-    }
+  }
 
+  // v[m] += the contributions of `events` (newest first) to mode m, for m in [first, v.size()).
+  void add_events(const std::vector<Event>& events, std::vector<double>& v, std::size_t first) const {
     const double rate = cv_ / (height_ * height_);  // λ_m = M_m² rate [1/s]
-    const std::size_t terms = terms_for(rate * events.front().age);
-    md.v.assign(terms, 0.0);
-    for (std::size_t m = 0; m < terms; ++m) {
+    for (std::size_t m = first; m < v.size(); ++m) {
       const double mm = detail::eigenvalue(m);
       const double lambda = mm * mm * rate;
       const double max_age = detail::series_cutoff / lambda;
-      double v = 0.0;
+      double sum = 0.0;
       for (const Event& e : events) {
         if (e.age > max_age) {
           break;  // this and all older events have decayed below 1e-16 in this mode
@@ -521,20 +557,106 @@ class Biot1D {
         const double decay = std::exp(-lambda * e.age);
         switch (e.kind) {
           case Kind::jump:
-            v += e.weight * decay;
+            sum += e.weight * decay;
             break;
           case Kind::piece:
             // ∫ over the piece of e^{−λ(t−τ)} dτ, with expm1 so that short pieces keep accuracy.
-            v += e.weight * decay * (-std::expm1(-lambda * e.length)) / lambda;
+            sum += e.weight * decay * (-std::expm1(-lambda * e.length)) / lambda;
             break;
           case Kind::current:
-            v -= e.weight * decay / lambda;
+            sum -= e.weight * decay / lambda;
             break;
         }
       }
-      md.v[m] = v;
+      v[m] += sum;
     }
+  }
+
+  [[nodiscard]] Modes modes(const LoadHistory& load, double t) const {
+    detail::require(!std::isnan(t), "Biot1D: time is NaN");
+    Modes md;
+    const Samples s = load.samples();
+    if (s.empty() || t < s.front().time) {
+      return md;
+    }
+    std::vector<Event> events;
+    const std::size_t k = samples_until(s, t);  // ≥ 1 here
+    events.reserve(2 * k);
+    collect(s, t, k, 0, md, events);
+    if (events.empty()) {
+      return md;
+    }
+    const double rate = cv_ / (height_ * height_);
+    md.v.assign(terms_for(rate * events.front().age), 0.0);
+    add_events(events, md.v, 0);
     return md;
+  }
+
+  // modes(load, t) through a cache (see response(load, t, cache)). Block b holds the events
+  // of samples [b S, (b + 1) S) (S = block_samples; collect's numbering 2 b S to 2 (b + 1) S),
+  // and is complete at t when the end of its last piece, sample (b + 1) S, is before t: all its
+  // events are then past. The samples after the last complete block are summed as modes(load,
+  // t) sums them all. The number of modes is what modes(load, t) would take.
+  [[nodiscard]] Modes modes(const LoadHistory& load, double t, ResponseCache& c) const {
+    detail::require(!std::isnan(t), "Biot1D: time is NaN");
+    Modes md;
+    const Samples s = load.samples();
+    if (s.empty() || t < s.front().time) {
+      return md;
+    }
+    constexpr std::size_t S = ResponseCache::block_samples;
+    const bool grew =
+        s.size() >= c.seen_ &&
+        (c.seen_ == 0 || (s[c.seen_ - 1].time == c.last_.time && s[c.seen_ - 1].stress == c.last_.stress));
+    if (!grew) {
+      c = ResponseCache{};
+    }
+    c.seen_ = s.size();
+    c.last_ = s.back();
+    std::size_t complete = 0;
+    while ((complete + 1) * S < s.size() && s[(complete + 1) * S].time < t) ++complete;
+    while (c.blocks_.size() < complete) c.blocks_.push_back({s[(c.blocks_.size() + 1) * S].time, {}});
+
+    std::vector<Event> events;
+    const std::size_t k = samples_until(s, t);
+    events.reserve(2 * (k - std::min(k, complete * S)));
+    collect(s, t, k, 2 * complete * S, md, events);
+    if (events.empty() && complete == 0) {
+      return md;
+    }
+    const double rate = cv_ / (height_ * height_);
+    const double newest = events.empty() ? t - c.blocks_[complete - 1].time : events.front().age;
+    const std::size_t terms = terms_for(rate * newest);
+    md.v.assign(terms, 0.0);
+    for (std::size_t b = 0; b < complete; ++b) {
+      ResponseCache::Block& block = c.blocks_[b];
+      const double age = t - block.time;  // > 0
+      // Modes in which the whole block has decayed below round-off by now are left out.
+      const std::size_t need = std::min(terms, terms_for(rate * age));
+      if (block.a.size() < need) reduce_block(block, s, b * S, need);
+      for (std::size_t m = 0; m < need; ++m) {
+        const double mm = detail::eigenvalue(m);
+        md.v[m] += block.a[m] * std::exp(-mm * mm * rate * age);
+      }
+    }
+    add_events(events, md.v, 0);
+    return md;
+  }
+
+  // Modes [a.size(), terms) of the block whose first sample is `first`, from its events.
+  void reduce_block(ResponseCache::Block& block, Samples s, std::size_t first, std::size_t terms) const {
+    const std::size_t from = block.a.size();
+    block.a.resize(terms, 0.0);
+    std::vector<Event> past;  // newest first, ages at the block's end
+    for (std::size_t jj = first + ResponseCache::block_samples; jj-- > first;) {
+      if (s[jj].time < s[jj + 1].time) {
+        const double length = s[jj + 1].time - s[jj].time;
+        past.push_back({block.time - s[jj + 1].time, length, (s[jj + 1].stress - s[jj].stress) / length, Kind::piece});
+      }
+      const double jump = jump_at(s, jj);
+      if (jump != 0.0) past.push_back({block.time - s[jj].time, 0.0, jump, Kind::jump});
+    }
+    add_events(past, block.a, from);
   }
 
   double height_;

@@ -105,7 +105,7 @@ struct PorePressureCoupling {
     unsigned water_planes = 0;
     for (const unsigned bits : m.water_halo.planes) water_planes |= bits;
     pbar.resize(m.soil.size());
-    for (std::size_t k = 0; k < m.soil_halo.source.size(); ++k) {
+    parallel_for(m.soil_halo.source.size(), [&](index_t k) {
       const index_t g = ns_owned + k;
       const index_t src = m.soil_halo.source[k];
       const int flips = std::popcount(m.soil_halo.planes[k] & m.permeable_planes);
@@ -123,7 +123,7 @@ struct PorePressureCoupling {
         base += m.water_eos.density(base + T(0.5) * m.water_eos.density(base) * gdx) * gdx;
       }
       pbar[g] = (flips % 2 == 0) ? base : -base;
-    }
+    });
     // Pair force on soil i from water a, written once and used from both sides.
     // ∇_i W_ia from the soil side is −∇_a W_ai from the water side, exactly (negation).
     M::extend_to_halo(m.soil_cross_correction, ns_owned, m.soil_halo);

@@ -112,8 +112,9 @@ class MirrorWalls {
   // near and so how many images it makes, the second writes every image at its place, found
   // by a prefix sum of the counts. The halo comes out in the order of a serial loop (source
   // by source, each source's images in subset order), so it is the same for any number of
-  // threads. (Serial, and appended copy by copy, the mirroring was 5–6 % of a two-thread
-  // step of the paper case, the other thread idle; docs/performance.md, "Session 9".)
+  // threads. (Serial, and appended copy by copy, the mirroring was 6 % of the caller's time
+  // in a two-thread step of the paper case, the other thread idle; docs/performance.md,
+  // "Session 9".)
   template <class M, class Set, class Halo, class Extra>
   void mirror(M& m, Set& set, Halo& halo, bool water, Extra&& extra) const {
     const T reach = m.kernel.support_radius();

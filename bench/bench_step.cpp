@@ -20,6 +20,7 @@
 #include "bench_main.hpp"
 
 #include <sphmix/scenario/consolidation_setup.hpp>
+#include <sphmix/verification/biot1d.hpp>
 
 #include <benchmark/benchmark.h>
 
@@ -514,10 +515,49 @@ void register_order() {
   }
 }
 
+// The consolidation example's Biot reference for one history row, at the end of a record of N
+// samples of the plate stress (one a step: the paper case's Δt, a lagging 15 kPa with servo
+// noise): `direct` sums every sample (Biot1D::response(load, t)), `cached` only those after the
+// last complete block of the ResponseCache, whose blocks the first call reduced (each later
+// block is reduced once, on the row after it completes: 1/64 of a block's cost per sample).
+void BM_reference_row(benchmark::State& state, long samples, bool cached) {
+  namespace v = sphmix::verification;
+  const double dt = 8.572e-4;
+  const v::Biot1D biot(10.0, 2.233e7, 1000.0 * 97.5 * 97.5, 0.33, 0.01, 1000.0 * 9.81);
+  v::LoadHistory load;
+  load.reserve(static_cast<std::size_t>(samples));
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> noise(-50.0, 50.0);
+  load.add(0.0, 0.0);
+  for (long k = 1; k < samples; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    load.add(t, 15e3 * (1.0 - std::exp(-t / 0.5)) + noise(rng));
+  }
+  const double t = static_cast<double>(samples - 1) * dt;
+  v::Biot1D::ResponseCache cache;
+  if (cached) benchmark::DoNotOptimize(biot.response(load, t, cache));
+  for (auto _ : state) {
+    const v::Biot1D::TopResponse r = cached ? biot.response(load, t, cache) : biot.response(load, t);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["samples"] = static_cast<double>(samples);
+}
+
+void register_reference() {
+  for (long n : {1000L, 10000L, 100000L}) {
+    for (bool cached : {false, true}) {
+      const std::string name = std::string("BM_reference_row/") + (cached ? "cached" : "direct") + "/samples:1e" +
+                               std::to_string(static_cast<int>(std::lround(std::log10(n))));
+      benchmark::RegisterBenchmark(name.c_str(), BM_reference_row, n, cached)->Unit(benchmark::kMicrosecond);
+    }
+  }
+}
+
 int main(int argc, char** argv) {
   return sphmix_bench::run(argc, argv, "0.2", [] {
     register_dim<Case2>(2);
     register_order();
     register_dim<Case3>(3);
+    register_reference();
   });
 }

@@ -38,7 +38,7 @@
 #include <sphmix/boundary/plate.hpp>
 #include <sphmix/io/atomic_file.hpp>
 #include <sphmix/physics/mixture.hpp>
-#include <sphmix/verification/biot1d.hpp>
+#include <sphmix/verification/load_history.hpp>
 
 #include <algorithm>
 #include <array>

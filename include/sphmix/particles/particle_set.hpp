@@ -94,13 +94,9 @@ class ParticleSet {
 
   /// Appends a halo copy of particle `src` with every field equal, then moved to `position`.
   index_t add_halo_copy(index_t src, const vector_type& position) {
-    for_each_column([src](auto& c) {
-      const auto value = c[src];  // copy first: push_back may reallocate
-      c.push_back(value);
-    });
-    const index_t i = size() - 1;
-    get<field::Position>(i) = position;
-    return i;
+    const index_t g = grow_halo(1);
+    copy_to_halo(g, src, position);
+    return g;
   }
 
   /// Appends `count` halo slots, to be filled with copy_to_halo, and returns the index of the

@@ -126,11 +126,7 @@ struct Mixture {
       rotation.clear();
       planes.clear();
     }
-    void add(index_t src, const mat& r, unsigned plane_bits) {
-      source.push_back(src);
-      rotation.push_back(r);
-      planes.push_back(plane_bits);
-    }
+    void add(index_t src, const mat& r, unsigned plane_bits) { set(grow(1), src, r, plane_bits); }
     /// Appends `count` entries, to be filled with set(), and returns the index of the first
     /// (the parallel counterpart of add, as ParticleSet::grow_halo is of add_halo_copy).
     index_t grow(index_t count) {

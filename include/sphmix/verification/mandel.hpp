@@ -20,7 +20,7 @@
 /// c = κ M_b (K + 4G/3)/(K_u + 4G/3), κ = k/γ_w (Darcy: q = −κ∇p). (Cheng & Detournay's form
 /// c = 2κB²G(1 − ν)(1 + ν_u)²/(9(1 − ν_u)(ν_u − ν)) is the same number; the unit test checks.)
 /// For a history σ(t) the response is superposed (Duhamel), with the LoadHistory convention of
-/// biot1d.hpp (piecewise linear, jumps allowed).
+/// load_history.hpp (piecewise linear, jumps allowed).
 
 #include <sphmix/verification/biot1d.hpp>
 

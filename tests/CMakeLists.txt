@@ -21,7 +21,8 @@ endfunction()
 
 sphmix_add_test(test_kernel SOURCES kernel/test_kernels.cpp LABELS unit)
 sphmix_add_test(test_particles SOURCES particles/test_particle_set.cpp LABELS unit)
-sphmix_add_test(test_neighbour SOURCES neighbour/test_neighbour_search.cpp neighbour/test_spatial_order.cpp LABELS unit)
+sphmix_add_test(test_neighbour SOURCES neighbour/test_neighbour_search.cpp neighbour/test_pair_list.cpp
+                neighbour/test_spatial_order.cpp LABELS unit)
 sphmix_add_test(test_operators SOURCES operators/test_operators.cpp LABELS unit)
 sphmix_add_test(test_parallel SOURCES parallel/test_determinism.cpp parallel/test_team.cpp LABELS unit)
 # The same determinism checks with OpenMP regions instead of the thread team (the

@@ -1,5 +1,7 @@
 // The cell list visits exactly the brute-force neighbour sets: lattices and jittered random
 // sets, 2-D and 3-D, within one set and across two, after moving and after reordering.
+#include "lattice.hpp"
+
 #include <sphmix/neighbour/brute_force.hpp>
 #include <sphmix/neighbour/cell_list.hpp>
 #include <sphmix/particles/particle_set.hpp>
@@ -13,27 +15,9 @@
 #include <vector>
 
 using namespace sphmix;
+using sphmix::test::jittered_lattice;
 
 namespace {
-
-template <int D>
-std::vector<Vec<D, double>> jittered_lattice(int n_side, double dx, double jitter, unsigned seed,
-                                             Vec<D, double> origin = Vec<D, double>::Zero()) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-jitter, jitter);
-  std::vector<Vec<D, double>> x;
-  const int nz = D == 3 ? n_side : 1;
-  for (int k = 0; k < nz; ++k)
-    for (int j = 0; j < n_side; ++j)
-      for (int i = 0; i < n_side; ++i) {
-        Vec<D, double> p;
-        p[0] = i * dx + u(rng) * dx;
-        p[1] = j * dx + u(rng) * dx;
-        if constexpr (D == 3) p[2] = k * dx + u(rng) * dx;
-        x.push_back(origin + p);
-      }
-  return x;
-}
 
 template <int D, class S>
 std::vector<std::set<index_t>> neighbour_sets(const S& search, const std::vector<Vec<D, double>>& queries) {

@@ -147,7 +147,7 @@ class Plate {
         if ((x[i] - o_.point).dot(o_.normal) >= reach) continue;
         // The pair force of EffectiveStressDivergence (σ′L/ρ² of each side).
         const Mat<Dim, T> si = s[i].template topLeftCorner<Dim, Dim>() * m.soil_correction[i] / (rho[i] * rho[i]);
-        m.soil_soil.for_each(i, [&](const auto& pr) {
+        m.soil_soil.for_each(i, x, x, [&](const auto& pr) {
           const index_t j = pr.j;
           if (!(m.soil_halo.planes_of(j, m.soil.owned_size()) & bit)) return;
           const Mat<Dim, T> sj = s[j].template topLeftCorner<Dim, Dim>() * m.soil_correction[j] / (rho[j] * rho[j]);
@@ -164,7 +164,7 @@ class Plate {
       for (index_t a = 0; a < m.water.owned_size(); ++a) {
         if ((x[a] - o_.point).dot(o_.normal) >= reach) continue;
         const T pa = p[a] / (rho[a] * rho[a]);
-        m.water_water.for_each(a, [&](const auto& pr) {
+        m.water_water.for_each(a, x, x, [&](const auto& pr) {
           const index_t b = pr.j;
           if (!(m.water_halo.planes_of(b, m.water.owned_size()) & bit)) return;
           const vec g = T(0.5) * (m.water_correction[a] + m.water_correction[b]) * pr.grad();

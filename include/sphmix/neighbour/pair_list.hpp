@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// PairList: the neighbours of a set of targets, found once with any NeighbourSearch and kept
-/// with their geometry and kernel values (x_ij, r, W_ij, ∇_i W_ij) in compressed-row form.
+/// with their kernel values (W_ij and the factor of ∇_i W_ij) in compressed-row form.
 ///
 /// One rate evaluation of the mixture runs about twenty neighbour loops over the same pairs;
 /// searching once and reading the cached pairs afterwards is several times cheaper than
@@ -13,6 +13,7 @@
 #include <sphmix/parallel/for_each.hpp>
 
 #include <algorithm>
+#include <cassert>
 #include <vector>
 
 namespace sphmix {
@@ -21,15 +22,25 @@ template <int Dim, Scalar T = double>
   requires SupportedDimension<Dim>
 class PairList {
  public:
-  /// One neighbour j of a target i. The gradient is kept as its radial factor,
-  /// ∇_i W_ij = f · x_ij with f = (1/r) dW/dr, and no |x_ij| (the terms need only r² = x_ij·x_ij):
-  /// every pass over a list streams it, some twenty passes per step, so each byte counts
-  /// (2-D 56 → 40 bytes a pair, 3-D 72 → 48; at 10⁶ particles per phase in 3-D the lists are
-  /// most of the memory).
+  /// One neighbour j of a target i, as stored: its index and kernel values, and no x_ij. The
+  /// gradient is kept as its radial factor, ∇_i W_ij = f · x_ij with f = (1/r) dW/dr. Every
+  /// pass over a list streams it, some twenty passes per step, so each byte counts: 24 bytes
+  /// a pair in 2-D and 3-D, where keeping x_ij made 40 and 48 (at 10⁶ particles per phase in
+  /// 3-D the lists are most of the memory). x_ij is recomputed from the positions, which a
+  /// loop reads anyway for its other fields of j and which sit in cache (see Neighbour).
   struct Pair {
+    index_t j;  ///< index in the source set
+    T w;        ///< W(|x_ij|)
+    T f;        ///< (1/r) dW/dr at r = |x_ij| (0 beyond the support)
+  };
+
+  /// What a loop over positions sees: the stored pair and x_ij = x_i − x_j, recomputed by the
+  /// same subtraction refresh() made, so it has the same bits as the x_ij that W and f were
+  /// evaluated at, provided the positions are those the list was last built or refreshed with.
+  struct Neighbour {
     index_t j;        ///< index in the source set
     T w;              ///< W(|x_ij|)
-    T f;              ///< (1/r) dW/dr at r = |x_ij| (0 beyond the support)
+    T f;              ///< (1/r) dW/dr
     Vec<Dim, T> xij;  ///< x_i − x_j
     /// ∇_i W_ij.
     [[nodiscard]] Vec<Dim, T> grad() const { return f * xij; }
@@ -53,7 +64,8 @@ class PairList {
     parallel_for(count, [&](index_t i) {
       Pair* out = pairs_.data() + offset_[i];
       search.for_each_neighbour(targets[i], [&](index_t j, const Vec<Dim, T>& xij, T r) {
-        *out = Pair{j, T(0), T(0), xij};
+        (void)xij;  // recomputed from the positions when a loop needs it
+        *out = Pair{j, T(0), T(0)};
         set_kernel(kernel, *out++, r);  // 0 beyond 2h
       });
     });
@@ -79,9 +91,8 @@ class PairList {
       for (index_t k0 = offset_[i]; k0 < offset_[i + 1]; k0 += chunk) {
         const index_t len = std::min<index_t>(chunk, offset_[i + 1] - k0);
         for (index_t c = 0; c < len; ++c) {
-          Pair& p = pairs_[k0 + c];
-          p.xij = xi - sources[p.j];
-          r[c] = p.xij.squaredNorm();
+          const Vec<Dim, T> xij = xi - sources[pairs_[k0 + c].j];
+          r[c] = xij.squaredNorm();
         }
         Eigen::Map<Eigen::Array<T, Eigen::Dynamic, 1>, Eigen::Aligned64> rr(r, Eigen::Index(len));
         rr = rr.sqrt();
@@ -103,15 +114,40 @@ class PairList {
   [[nodiscard]] index_t end(index_t i) const { return offset_[i + 1]; }
   [[nodiscard]] const Pair& operator[](index_t k) const { return pairs_[k]; }
 
-  /// Calls f(pair) for every neighbour of target i, in search order.
+  /// Calls f(pair) for every neighbour of target i, in search order, with the stored pair
+  /// (index and kernel values; for loops that need no x_ij or ∇W).
   template <class F>
   void for_each(index_t i, F&& f) const {
     const index_t e = offset_[i + 1];
     for (index_t k = offset_[i]; k < e; ++k) f(pairs_[k]);
   }
 
+  /// Calls f(neighbour) for every neighbour of target i, in search order, with x_ij and ∇_i W_ij:
+  /// `targets` and `sources` must be the positions the list was last built or refreshed with
+  /// (the sources may have grown since, e.g. by a halo appended after the list's refresh).
+  template <class F>
+  void for_each(index_t i, const std::vector<Vec<Dim, T>>& targets, const std::vector<Vec<Dim, T>>& sources,
+                F&& f) const {
+    assert(i < targets.size());
+    const Vec<Dim, T> xi = targets[i];
+    const index_t e = offset_[i + 1];
+    for (index_t k = offset_[i]; k < e; ++k) {
+      const Pair& p = pairs_[k];
+      assert(p.j < sources.size());
+      f(Neighbour{p.j, p.w, p.f, Vec<Dim, T>(xi - sources[p.j])});
+    }
+  }
+
+  /// Neighbour k of the list (begin(i) ≤ k < end(i) for target i), with x_ij from positions as
+  /// in for_each.
+  [[nodiscard]] Neighbour neighbour(index_t i, index_t k, const std::vector<Vec<Dim, T>>& targets,
+                                    const std::vector<Vec<Dim, T>>& sources) const {
+    const Pair& p = pairs_[k];
+    return Neighbour{p.j, p.w, p.f, Vec<Dim, T>(targets[i] - sources[p.j])};
+  }
+
  private:
-  // W and ∇W of a pair whose x_ij is set; one kernel evaluation where the kernel offers both.
+  // W and ∇W of a pair at distance r; one kernel evaluation where the kernel offers both.
   template <SmoothingKernel K>
   static void set_kernel(const K& kernel, Pair& p, T r) {
     if constexpr (requires { kernel.value_and_factor(r); }) {

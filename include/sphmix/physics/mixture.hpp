@@ -311,6 +311,8 @@ struct Mixture {
   void update_kinematics() {
     const auto& vs = soil.template get<field::Velocity>();
     const auto& vw = water.template get<field::Velocity>();
+    const auto& xs = soil.template get<field::Position>();
+    const auto& xw = water.template get<field::Position>();
     const index_t ns = soil.owned_size();
     const index_t nw = water.owned_size();
     soil_correction.resize(ns);
@@ -322,7 +324,7 @@ struct Mixture {
     parallel_for(ns, [&](index_t i) {
       mat moment = mat::Zero();
       mat g = mat::Zero();
-      soil_soil.for_each(i, [&](const auto& pr) {
+      soil_soil.for_each(i, xs, xs, [&](const auto& pr) {
         moment.noalias() -= soil_volume[pr.j] * pr.grad() * pr.xij.transpose();
         g.noalias() += soil_volume[pr.j] * (vs[pr.j] - vs[i]) * pr.grad().transpose();
       });
@@ -334,7 +336,7 @@ struct Mixture {
     parallel_for(nw, [&](index_t a) {
       mat moment = mat::Zero();
       mat g = mat::Zero();
-      water_water.for_each(a, [&](const auto& pr) {
+      water_water.for_each(a, xw, xw, [&](const auto& pr) {
         moment.noalias() -= water_volume[pr.j] * pr.grad() * pr.xij.transpose();
         g.noalias() += water_volume[pr.j] * (vw[pr.j] - vw[a]) * pr.grad().transpose();
       });

@@ -54,10 +54,11 @@ struct ArtificialViscosity {
     const auto& v = set.template get<field::Velocity>();
     const auto& mass = set.template get<field::Mass>();
     const auto& rho = set.template get<field::Density>();
+    const auto& x = set.template get<field::Position>();
     const T h = m.kernel.h();
     parallel_for(set.owned_size(), [&](index_t i) {
       typename M::vec acc = M::vec::Zero();
-      pairs.for_each(i, [&](const auto& pr) {
+      pairs.for_each(i, x, x, [&](const auto& pr) {
         const index_t j = pr.j;
         if (j == i) return;
         const typename M::vec vij = v[i] - v[j];

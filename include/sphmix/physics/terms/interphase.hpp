@@ -44,6 +44,8 @@ struct PorePressureCoupling {
     const auto& ms = m.soil.template get<field::Mass>();
     const auto& mw = m.water.template get<field::Mass>();
     const auto& p = m.water.template get<field::Pressure>();
+    const auto& xs = m.soil.template get<field::Position>();
+    const auto& xw = m.water.template get<field::Position>();
     // Water pressure at the soil particles, so that the pair force is written in difference
     // form, p_a − p̄_i: it then vanishes exactly for a uniform pressure whatever the offset
     // between the two lattices. (Without it, Σ_a V_a ∇W_ia — the gradient of the water's
@@ -70,7 +72,7 @@ struct PorePressureCoupling {
       T wsum = T(0), psum = T(0);
       vec rsum = vec::Zero(), prsum = vec::Zero();
       mat rrsum = mat::Zero(), moment = mat::Zero();
-      m.soil_water.for_each(i, [&](const auto& pr) {
+      m.soil_water.for_each(i, xs, xw, [&](const auto& pr) {
         const T va = m.water_volume[pr.j];
         const T w = va * pr.w;
         const T wp = w * p[pr.j];
@@ -101,7 +103,6 @@ struct PorePressureCoupling {
     // through, e.g. a screen over a reservoir), the pressure continues linearly with the
     // source's fitted gradient instead: a hydrostatic shift there leaves out the seepage
     // gradient, γ_w i per unit length, and the water next to the plane is pushed by it.
-    const auto& xs = m.soil.template get<field::Position>();
     unsigned water_planes = 0;
     for (const unsigned bits : m.water_halo.planes) water_planes |= bits;
     pbar.resize(m.soil.size());
@@ -137,12 +138,13 @@ struct PorePressureCoupling {
     parallel_for(ns_owned, [&](index_t i) {
       typename M::vec f = M::vec::Zero();
       const T pi = pbar[i];
-      m.soil_water.for_each(i, [&](const auto& pr) { f += (m.water_volume[pr.j] * (p[pr.j] - pi) * pr.f) * pr.xij; });
+      m.soil_water.for_each(i, xs, xw,
+                            [&](const auto& pr) { f += (m.water_volume[pr.j] * (p[pr.j] - pi) * pr.f) * pr.xij; });
       m.soil_acc[i] -= ((T(1) - ns[i]) * m.soil_volume[i] / ms[i]) * (m.soil_cross_correction[i] * f);
     });
     parallel_for(m.water.owned_size(), [&](index_t a) {
       typename M::vec f = M::vec::Zero();
-      m.water_soil.for_each(a, [&](const auto& pr) { f -= pair(pr.j, a, typename M::vec(-pr.grad())); });
+      m.water_soil.for_each(a, xw, xs, [&](const auto& pr) { f -= pair(pr.j, a, typename M::vec(-pr.grad())); });
       m.water_acc[a] += f / mw[a];
     });
     // Water ghosts made through a plane that makes no soil ghost (a drained free surface of
@@ -167,7 +169,7 @@ struct PorePressureCoupling {
     for (const unsigned bits : m.water_halo.planes) water_only = water_only || (bits & ~soil_planes) != 0u;
     if (water_only) {
       for (index_t i = 0; i < ns_owned; ++i) {
-        m.soil_water.for_each(i, [&](const auto& pr) {
+        m.soil_water.for_each(i, xs, xw, [&](const auto& pr) {
           const index_t g = pr.j;
           if (g < nw_owned || !(m.water_halo.planes[g - nw_owned] & ~soil_planes)) return;
           const index_t src = m.water_halo.source[g - nw_owned];

@@ -88,7 +88,7 @@ struct DensityDiffusion {
       grad.assign(nall, vec::Zero());
       parallel_for(nown, [&](index_t a) {
         vec g = vec::Zero();
-        m.water_water.for_each(a, [&](const auto& pr) {
+        m.water_water.for_each(a, x, x, [&](const auto& pr) {
           const index_t b = pr.j;
           g += m.water_volume[b] * (rt[b] - rt[a]) * pr.grad();
         });
@@ -101,7 +101,7 @@ struct DensityDiffusion {
     const T eps2 = T(0.01) * m.kernel.h() * m.kernel.h();
     parallel_for(nown, [&](index_t a) {
       T sum = T(0);
-      m.water_water.for_each(a, [&](const auto& pr) {
+      m.water_water.for_each(a, x, x, [&](const auto& pr) {
         const index_t b = pr.j;
         const auto& xab = pr.xij;
         if (b == a) return;

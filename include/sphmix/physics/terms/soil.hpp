@@ -55,9 +55,11 @@ struct EffectiveStressDivergence {
         m.soil.size(),
         [&](index_t j) { sl[j] = s[j].template topLeftCorner<D, D>() * m.soil_correction[j] / (rho[j] * rho[j]); },
         kParallelMinCheap);
+    const auto& x = m.soil.template get<field::Position>();
     parallel_for(m.soil.owned_size(), [&](index_t i) {
       typename M::vec acc = M::vec::Zero();
-      m.soil_soil.for_each(i, [&](const auto& pr) { acc.noalias() += ms[pr.j] * (sl[i] + sl[pr.j]) * pr.grad(); });
+      m.soil_soil.for_each(i, x, x,
+                           [&](const auto& pr) { acc.noalias() += ms[pr.j] * (sl[i] + sl[pr.j]) * pr.grad(); });
       m.soil_acc[i] += acc;
     });
   }
@@ -143,9 +145,10 @@ struct SoilArtificialStress {
     if (std::find(active.begin(), active.end(), char(1)) == active.end()) return;
     const T wdd = m.kernel.value(m.params.spacing);
     const T expo = m.kernel.value(T(0)) / wdd;
+    const auto& x = m.soil.template get<field::Position>();
     parallel_for(m.soil.owned_size(), [&](index_t i) {
       typename M::vec acc = M::vec::Zero();
-      m.soil_soil.for_each(i, [&](const auto& pr) {
+      m.soil_soil.for_each(i, x, x, [&](const auto& pr) {
         const index_t j = pr.j;
         if (j == i || !(active[i] || active[j])) return;
         T fn;

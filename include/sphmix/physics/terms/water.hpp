@@ -52,6 +52,7 @@ struct WaterPressureGradient {
     using T = typename M::scalar_type;
     const auto& mass = m.water.template get<field::Mass>();
     const auto& rho = m.water.template get<field::Density>();
+    const auto& x = m.water.template get<field::Position>();
     const auto& p = m.water.template get<field::Pressure>();
     // p/ρ² once per particle (owned and halo) rather than once per pair: the same bits.
     auto& pr2 = m.scratch.scalar_a;
@@ -62,7 +63,7 @@ struct WaterPressureGradient {
       const T pa = pr2[a];
       const auto& la = m.water_correction[a];
       typename M::vec acc = M::vec::Zero();
-      m.water_water.for_each(a, [&](const auto& pr) {
+      m.water_water.for_each(a, x, x, [&](const auto& pr) {
         const index_t b = pr.j;
         const typename M::vec g = T(0.5) * (la + m.water_correction[b]) * pr.grad();
         acc -= mass[b] * (pa + pr2[b]) * g;
@@ -75,10 +76,12 @@ struct WaterPressureGradient {
   template <class M>
   void difference_form(M& m) const {
     const auto& rho = m.water.template get<field::Density>();
+    const auto& x = m.water.template get<field::Position>();
     const auto& p = m.water.template get<field::Pressure>();
     parallel_for(m.water.owned_size(), [&](index_t a) {
       typename M::vec sum = M::vec::Zero();
-      m.water_water.for_each(a, [&](const auto& pr) { sum += m.water_volume[pr.j] * (p[pr.j] - p[a]) * pr.grad(); });
+      m.water_water.for_each(a, x, x,
+                             [&](const auto& pr) { sum += m.water_volume[pr.j] * (p[pr.j] - p[a]) * pr.grad(); });
       m.water_acc[a] -= m.water_correction[a] * sum / rho[a];
     });
   }
@@ -95,6 +98,7 @@ struct WaterArtificialPressure {
     using T = typename M::scalar_type;
     const auto& mass = m.water.template get<field::Mass>();
     const auto& rho = m.water.template get<field::Density>();
+    const auto& x = m.water.template get<field::Position>();
     const auto& p = m.water.template get<field::Pressure>();
     const T wdd = m.kernel.value(m.params.spacing);
     const T expo = m.kernel.value(T(0)) / wdd;
@@ -108,7 +112,7 @@ struct WaterArtificialPressure {
     parallel_for(m.water.owned_size(), [&](index_t a) {
       const T ra = rfac(a);
       typename M::vec acc = M::vec::Zero();
-      m.water_water.for_each(a, [&](const auto& pr) {
+      m.water_water.for_each(a, x, x, [&](const auto& pr) {
         const index_t b = pr.j;
         const T rs = ra + rfac(b);
         if (rs == T(0) || b == a) return;
@@ -131,6 +135,7 @@ struct WaterViscousStress {
     using mat = Mat<D, T>;
     const auto& mass = m.water.template get<field::Mass>();
     const auto& rho = m.water.template get<field::Density>();
+    const auto& x = m.water.template get<field::Position>();
     const auto& n = m.water.template get<field::Porosity>();
     const T mu = m.params.water_viscosity;
     // L = ∇v_a is Mixture::update_kinematics' (the same corrected sum, computed once there).
@@ -143,7 +148,7 @@ struct WaterViscousStress {
     M::extend_to_halo(tau, m.water.owned_size(), m.water_halo);
     parallel_for(m.water.owned_size(), [&](index_t a) {
       typename M::vec acc = M::vec::Zero();
-      m.water_water.for_each(a, [&](const auto& pr) {
+      m.water_water.for_each(a, x, x, [&](const auto& pr) {
         const index_t b = pr.j;
         acc.noalias() += mass[b] * (tau[a] + tau[b]) * pr.grad();
       });

@@ -396,7 +396,7 @@ struct DarcyDrag {
       g_water_;
   // The neighbour indices of the pairs again, as 4 bytes each (kNotOwned for halo
   // neighbours): the implicit update runs three times per velocity Verlet step and streams only
-  // these and g, not the 40-byte pairs.
+  // these and g, not the 24-byte pairs.
   static constexpr std::uint32_t kNotOwned = 0xffffffffu;
   mutable std::vector<std::uint32_t> j_soil_, j_water_;
   mutable bool factors_valid_ = false;

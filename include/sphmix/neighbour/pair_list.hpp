@@ -138,14 +138,6 @@ class PairList {
     }
   }
 
-  /// Neighbour k of the list (begin(i) ≤ k < end(i) for target i), with x_ij from positions as
-  /// in for_each.
-  [[nodiscard]] Neighbour neighbour(index_t i, index_t k, const std::vector<Vec<Dim, T>>& targets,
-                                    const std::vector<Vec<Dim, T>>& sources) const {
-    const Pair& p = pairs_[k];
-    return Neighbour{p.j, p.w, p.f, Vec<Dim, T>(targets[i] - sources[p.j])};
-  }
-
  private:
   // W and ∇W of a pair at distance r; one kernel evaluation where the kernel offers both.
   template <SmoothingKernel K>

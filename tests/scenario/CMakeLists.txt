@@ -28,7 +28,7 @@ if(NOT _sphmix_toml_target)
   return()
 endif()
 
-sphmix_add_test(test_scenario SOURCES test_consolidation_scenario.cpp LABELS unit)
+sphmix_add_test(test_scenario SOURCES test_consolidation_scenario.cpp test_toml_text.cpp LABELS unit)
 target_link_libraries(test_scenario PRIVATE ${_sphmix_toml_target})
 target_compile_definitions(test_scenario PRIVATE
   SPHMIX_CONSOLIDATION_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples/consolidation")

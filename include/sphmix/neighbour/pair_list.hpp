@@ -26,8 +26,9 @@ class PairList {
   /// gradient is kept as its radial factor, ∇_i W_ij = f · x_ij with f = (1/r) dW/dr. Every
   /// pass over a list streams it, some twenty passes per step, so each byte counts: 24 bytes
   /// a pair in 2-D and 3-D, where keeping x_ij made 40 and 48 (at 10⁶ particles per phase in
-  /// 3-D the lists are most of the memory). x_ij is recomputed from the positions, which a
-  /// loop reads anyway for its other fields of j and which sit in cache (see Neighbour).
+  /// 3-D the lists are most of the memory). x_ij is recomputed from the positions instead (see
+  /// Neighbour): one more gather of 16 bytes per pair, from an array that sits in cache like
+  /// the other fields of j a loop reads (docs/performance.md, "Session 10").
   struct Pair {
     index_t j;  ///< index in the source set
     T w;        ///< W(|x_ij|)

@@ -64,8 +64,8 @@ class PairList {
     pairs_.resize(offset_[count]);
     parallel_for(count, [&](index_t i) {
       Pair* out = pairs_.data() + offset_[i];
-      search.for_each_neighbour(targets[i], [&](index_t j, const Vec<Dim, T>& xij, T r) {
-        (void)xij;  // recomputed from the positions when a loop needs it
+      // x_ij is not kept: the loops that need it recompute it from the positions.
+      search.for_each_neighbour(targets[i], [&](index_t j, const Vec<Dim, T>&, T r) {
         *out = Pair{j, T(0), T(0)};
         set_kernel(kernel, *out++, r);  // 0 beyond 2h
       });

@@ -1,6 +1,7 @@
-// parallel_for's thread team (parallel/team.hpp): every index once, static contiguous chunks
-// with the caller's first, exceptions carried to the caller, nested and concurrent calls run
-// serially instead of deadlocking, and the team wakes after sleeping and follows set_threads.
+// parallel_for's thread team (parallel/team.hpp): every index once, contiguous chunks with the
+// caller's first, the split following the threads' speeds, exceptions carried to the caller,
+// nested and concurrent calls run serially instead of deadlocking, and the team wakes after
+// sleeping and follows set_threads.
 // ctest runs it with OMP_WAIT_POLICY=passive (workers sleep after every loop); run by hand, the
 // workers spin between loops first.
 #include <sphmix/parallel/for_each.hpp>
@@ -9,6 +10,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <map>
 #include <stdexcept>
 #include <thread>
@@ -47,6 +49,8 @@ TEST_CASE("parallel_for visits every index once, in static contiguous chunks", "
     const int used = max_threads();  // 1 without OpenMP
     for (const index_t n : {index_t(0), index_t(1), kParallelMin - 1, kParallelMin, index_t(1000), index_t(100003)}) {
       CAPTURE(threads, n);
+      (void)visit(n);  // the team resized to `threads`, if it had to be
+      const index_t share0 = detail::Team::instance().share(0);
       const Visits v = visit(n);
       for (const int c : v.count) REQUIRE(c == 1);
       if (n == 0) continue;
@@ -59,10 +63,10 @@ TEST_CASE("parallel_for visits every index once, in static contiguous chunks", "
         CHECK(order.size() == 1);
       } else {
         CHECK(order.size() == static_cast<std::size_t>(used));
-        // The split is n t / T: the caller's chunk has floor(n / T) indices.
+        // The caller's chunk is its share of the split the loop ran with.
         index_t first = 0;
         while (first < n && v.by[first] == order.front()) ++first;
-        CHECK(first == n / static_cast<index_t>(used));
+        CHECK(first == n * share0 / detail::Team::kShareUnit);
       }
     }
   }
@@ -139,4 +143,102 @@ TEST_CASE("The team wakes after sleeping and follows set_threads", "[parallel]")
   CHECK(runs(visit(10000)).size() == 1);
   set_threads(2);
   CHECK(runs(visit(10000)).size() == static_cast<std::size_t>(max_threads()));
+}
+
+TEST_CASE("rebalance moves the split half way to the one at which the threads finish together", "[parallel]") {
+  using detail::Team;
+  const std::uint32_t unit = Team::kShareUnit;  // 4096
+  std::vector<std::uint32_t> cut = {0, unit / 2, unit};
+  // Equal busy times: the split is already balanced, and stays.
+  Team::rebalance(cut, {1.0, 1.0});
+  CHECK(cut == std::vector<std::uint32_t>{0, 2048, unit});
+  // The caller took 3 times as long for the same share: speeds 2048/3 and 2048, the balanced
+  // caller share 4096 (1/3) / (1/3 + 1) = 1024, half way from 2048: 1536.
+  Team::rebalance(cut, {3.0, 1.0});
+  CHECK(cut == std::vector<std::uint32_t>{0, 1536, unit});
+  // Busy times that match the new shares' speeds (1536 and 2560 indices in the same time) are
+  // balanced: no change.
+  Team::rebalance(cut, {2.0, 2.0});
+  CHECK(cut == std::vector<std::uint32_t>{0, 1536, unit});
+  // A thread that is not measured (busy 0) leaves the split alone.
+  Team::rebalance(cut, {0.0, 5.0});
+  CHECK(cut == std::vector<std::uint32_t>{0, 1536, unit});
+  // A caller 100 times slower: the balanced share is 4096 · 20.48 / 2068.48 = 40.6, half way
+  // from 2048 is 1044.3; the next window (speeds 10.44 and 3052) wants 529, below the limit
+  // of half the even share, 1024.
+  cut = {0, unit / 2, unit};
+  Team::rebalance(cut, {100.0, 1.0});
+  CHECK(cut == std::vector<std::uint32_t>{0, 1044, unit});
+  Team::rebalance(cut, {100.0, 1.0});
+  CHECK(cut == std::vector<std::uint32_t>{0, 1024, unit});
+  // The other way: 4096 · 2048 / 2068.48 = 4055.4, half way from 2048 is 3051.7; then the limit
+  // 3072.
+  cut = {0, unit / 2, unit};
+  Team::rebalance(cut, {1.0, 100.0});
+  CHECK(cut == std::vector<std::uint32_t>{0, 3052, unit});
+  Team::rebalance(cut, {1.0, 100.0});
+  CHECK(cut == std::vector<std::uint32_t>{0, 3072, unit});
+  // Three threads from the even split {0, 1365, 2730, 4096}, the last twice as slow: speeds
+  // 1365, 1365 and 683, balanced shares 4096 · 1365 / 3413 = 1638.2 for the first two, half
+  // way from 1365: 1501.6 → 1502 each; the last takes the rest, 1092.
+  cut = {0, 1365, 2730, unit};
+  Team::rebalance(cut, {1.0, 1.0, 2.0});
+  CHECK(cut == std::vector<std::uint32_t>{0, 1502, 3004, unit});
+}
+
+namespace {
+// A loop of n indices in which those below n/2 cost `slow_over_fast` times as much as the
+// others; run `loops` times.
+void lopsided(index_t n, int slow_over_fast, int loops) {
+  std::vector<double> out(n, 0.0);
+  for (int r = 0; r < loops; ++r) {
+    parallel_for(n, [&](index_t i) {
+      double x = double(i);
+      for (int k = 0; k < (i < n / 2 ? slow_over_fast : 1) * 4; ++k) x = std::sqrt(x + 1.0);
+      out[i] = x;
+    });
+  }
+  // Every index ran: out[i] is i after 4 (or more) steps of x ← √(x + 1), not 0.
+  for (const double x : out) REQUIRE(x > 1.0);
+}
+}  // namespace
+
+TEST_CASE("The team's split moves with the threads' busy times, and every index still runs once", "[parallel]") {
+  set_threads(2);
+  if (max_threads() < 2) return;  // serial build
+  auto& team = detail::Team::instance();
+  const auto unit = detail::Team::kShareUnit;
+  // A fresh team starts even (rebuilt here: to three threads and back).
+  set_threads(3);
+  (void)visit(1000);
+  set_threads(2);
+  (void)visit(1000);
+  CHECK(team.share(0) == unit / 2);
+  // The caller's half of the indices costs 8 times the other's. On a quiet machine the split
+  // goes to the balanced 9/32 of the indices for the caller (threads busy for 8c and
+  // 8(1/2 − c) + 1/2); measured 1154–1183 of 4096 (9/32 is 1152). Under ctest's parallel
+  // runs another process may hold either core, so where it goes is not asserted; that it
+  // stays within the limits, and that loops still run every index once in contiguous chunks
+  // of the new split, are.
+  lopsided(2048, 8, 10 * detail::Team::kBalanceLoops);
+  CAPTURE(team.share(0));
+  CHECK(team.share(0) >= unit / 4);
+  CHECK(team.share(0) <= unit * 3 / 4);
+  CHECK(team.share(0) + team.share(1) == unit);
+  const index_t n = 100003;
+  const index_t share0 = team.share(0);
+  const Visits v = visit(n);
+  for (const int c : v.count) REQUIRE(c == 1);
+  const std::vector<std::thread::id> order = runs(v);
+  REQUIRE(order.size() == 2);
+  CHECK(order.front() == std::this_thread::get_id());
+  index_t first = 0;
+  while (first < n && v.by[first] == order.front()) ++first;
+  CHECK(first == n * share0 / unit);
+  // Rebuilding the team starts it even again.
+  set_threads(3);
+  (void)visit(1000);
+  set_threads(2);
+  (void)visit(1000);
+  CHECK(team.share(0) == unit / 2);
 }

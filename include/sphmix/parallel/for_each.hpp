@@ -1,12 +1,13 @@
 #pragma once
 /// \file
-/// Parallel loops. With OpenMP enabled, iterations are split statically between
+/// Parallel loops. With OpenMP enabled, iterations are split in contiguous chunks between
 /// omp_get_max_threads() threads of a persistent team (parallel/team.hpp; cheaper to start and
-/// join than an OpenMP region, and it carries a loop body's exception to the caller), or of
-/// OpenMP regions if SPHMIX_OPENMP_REGIONS is defined; without OpenMP they run in order.
+/// join than an OpenMP region, it carries a loop body's exception to the caller, and it sizes
+/// the chunks to the threads' measured speeds), or of OpenMP regions (schedule(static)) if
+/// SPHMIX_OPENMP_REGIONS is defined; without OpenMP they run in order.
 /// Every sphmix loop is a *gather*: iteration i writes only the entries of particle i,
 /// summing its own neighbours in a fixed order, so results are bit-for-bit identical for any
-/// thread count (and whether a loop runs serially or not).
+/// thread count and any split (and whether a loop runs serially or not).
 
 #include <sphmix/core/types.hpp>
 #include <sphmix/parallel/team.hpp>

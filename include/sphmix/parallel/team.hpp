@@ -12,13 +12,16 @@
 /// on two threads (bench_core BM_loop_start_join; docs/performance.md, "Session 8").
 ///
 /// How: the calling thread publishes the loop (a type-erased chunk function and its range),
-/// bumps an epoch counter and runs the first chunk itself; each worker runs its own fixed
-/// chunk [n t / T, n (t + 1) / T) and then stores the epoch in its done flag. The split is
-/// static, as OpenMP's schedule(static), and every sphmix loop is a gather, so results stay
-/// bit-identical for any number of threads. Idle workers spin for a while (the gaps between a step's loops are a
-/// few microseconds) and then sleep on the epoch (C++20 atomic wait), so a program that stops
-/// stepping, or does serial work for long, does not keep a core busy; with
-/// OMP_WAIT_POLICY=passive they sleep at once.
+/// bumps an epoch counter and runs the first chunk itself; each worker runs its own
+/// contiguous chunk and then stores the epoch in its done flag. Every sphmix loop is a gather,
+/// so results are bit-identical for any number of threads and any split. The split starts
+/// even, n t / T as OpenMP's schedule(static), and every 256 loops moves towards the threads'
+/// measured speeds (rebalance()), so that a core the host slows down gets less to do. It
+/// moves slowly, so a particle stays on one thread from loop to loop, and its data in that
+/// core's cache; SPHMIX_TEAM_SPLIT=even keeps it even. Idle workers spin for a while (the gaps
+/// between a step's loops are a few microseconds) and then sleep on the epoch (C++20 atomic
+/// wait), so a program that stops stepping, or does serial work for long, does not keep a
+/// core busy; with OMP_WAIT_POLICY=passive they sleep at once.
 ///
 /// Thread count: OpenMP's (omp_get_max_threads(), so OMP_NUM_THREADS and set_threads still
 /// decide it); the team is rebuilt when it changes. One caller at a time: a parallel_for
@@ -29,8 +32,10 @@
 
 #include <sphmix/core/types.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <chrono>
 #include <cstdint>
 #include <cstdlib>
 #include <exception>
@@ -56,6 +61,12 @@ inline void cpu_relax() {
 
 class Team {
  public:
+  using Clock = std::chrono::steady_clock;
+  /// Shares of a loop are multiples of 1/kShareUnit.
+  static constexpr std::uint32_t kShareUnit = 1u << 12;
+  /// Loops between two adjustments of the split.
+  static constexpr int kBalanceLoops = 256;
+
   /// The process's team (created on first use, joined at exit).
   static Team& instance() {
     static Team team;
@@ -82,15 +93,49 @@ class Team {
     ctx_ = const_cast<void*>(static_cast<const void*>(std::addressof(f)));
     n_ = n;
     error_ = nullptr;
+    start_ = Clock::now();
     // seq_cst store, then the sleepers count: pairs with the worker's seq_cst increment before
     // it waits, so either it sees the new epoch or this sees it asleep (and wakes it).
     const std::uint32_t epoch = epoch_.fetch_add(1, std::memory_order_seq_cst) + 1;
     if (sleepers_.load(std::memory_order_seq_cst) > 0) epoch_.notify_all();
-    work(0);
+    const Clock::rep busy = work(0);
     for (const Done& d : done_)
       while (d.epoch.load(std::memory_order_acquire) != epoch) cpu_relax();
+    balance(busy);
     if (error_) std::rethrow_exception(error_);
     return true;
+  }
+
+  /// Thread t's share of the next loop, out of kShareUnit (for tests and benchmarks; not while
+  /// a loop runs).
+  [[nodiscard]] std::uint32_t share(int t) const {
+    return t < 0 || t >= size_ ? 0u : cut_[std::size_t(t) + 1] - cut_[std::size_t(t)];
+  }
+
+  /// The split after a window in which thread t, running the share cut[t + 1] − cut[t] of
+  /// every loop, was busy for busy[t] in all: the split at which all would have finished
+  /// together gives each thread a share proportional to its speed share_t / busy_t, and the
+  /// new split goes half way there from the old one, so that one noisy window moves it only
+  /// half as far. Each share stays within [1/2, 3/2] of the even one, on the kShareUnit grid
+  /// (the last thread takes the rest). Unchanged unless every thread was measured busy.
+  static void rebalance(std::vector<std::uint32_t>& cut, const std::vector<double>& busy) {
+    const std::size_t threads = busy.size();
+    std::vector<double> old_share(threads), speed(threads, 0.0);
+    double total = 0;
+    for (std::size_t t = 0; t < threads; ++t) {
+      if (!(busy[t] > 0)) return;
+      old_share[t] = double(cut[t + 1] - cut[t]);
+      speed[t] = old_share[t] / busy[t];
+      total += speed[t];
+    }
+    const double even = double(kShareUnit) / double(threads);
+    std::uint32_t at = 0;
+    for (std::size_t t = 0; t + 1 < threads; ++t) {
+      const double wanted = 0.5 * (old_share[t] + double(kShareUnit) * speed[t] / total);
+      const double share = std::min(1.5 * even, std::max(0.5 * even, wanted));
+      at = std::min<std::uint32_t>(kShareUnit, at + std::uint32_t(share + 0.5));
+      cut[t + 1] = at;
+    }
   }
 
  private:
@@ -114,14 +159,22 @@ class Team {
     return 0;
   }
 
+  // SPHMIX_TEAM_SPLIT=even keeps the split at n t / T (for measuring what balancing gains).
+  static bool adaptive_split() {
+    const char* split = std::getenv("SPHMIX_TEAM_SPLIT");
+    return split == nullptr || std::string_view(split) != "even";
+  }
+
   static bool& in_team_loop() {
     thread_local bool flag = false;
     return flag;
   }
 
-  void work(int t) {
-    const index_t begin = n_ * static_cast<index_t>(t) / static_cast<index_t>(size_);
-    const index_t end = n_ * static_cast<index_t>(t + 1) / static_cast<index_t>(size_);
+  // Runs thread t's chunk; returns the time from the loop's start to the chunk's end (a
+  // worker's includes the time it took to see the start).
+  Clock::rep work(int t) {
+    const index_t begin = n_ * cut_[std::size_t(t)] / kShareUnit;
+    const index_t end = n_ * cut_[std::size_t(t) + 1] / kShareUnit;
     in_team_loop() = true;
     try {
       chunk_(ctx_, begin, end);
@@ -130,6 +183,23 @@ class Team {
       if (!error_) error_ = std::current_exception();
     }
     in_team_loop() = false;
+    return (Clock::now() - start_).count();
+  }
+
+  // Adds the loop just joined to each thread's running total of busy time and, every
+  // kBalanceLoops loops, moves the split (rebalance). On this project's VM the two vCPUs'
+  // speeds drift apart by 20–30 % for minutes at a time (the host's load), and with an even
+  // split the faster thread waited for the slower one at every join (docs/performance.md,
+  // "Session 11").
+  void balance(Clock::rep caller_busy) {
+    if (size_ < 2 || !adaptive_) return;
+    busy_sum_[0] += double(caller_busy);
+    for (std::size_t t = 1; t < std::size_t(size_); ++t)
+      busy_sum_[t] += double(done_[t - 1].busy.load(std::memory_order_relaxed));
+    if (++loops_ < kBalanceLoops) return;
+    loops_ = 0;
+    rebalance(cut_, busy_sum_);
+    std::fill(busy_sum_.begin(), busy_sum_.end(), 0.0);
   }
 
   void worker(int t, std::uint32_t seen) {
@@ -148,8 +218,9 @@ class Team {
       }
       seen = e;
       if (stop_) return;
-      work(t);
-      done_[static_cast<std::size_t>(t - 1)].epoch.store(e, std::memory_order_release);
+      Done& done = done_[static_cast<std::size_t>(t - 1)];
+      done.busy.store(work(t), std::memory_order_relaxed);
+      done.epoch.store(e, std::memory_order_release);
     }
   }
 
@@ -167,10 +238,21 @@ class Team {
     const std::uint32_t now = epoch_.load(std::memory_order_relaxed);
     done_ = std::vector<Done>(static_cast<std::size_t>(size_ - 1));
     for (Done& d : done_) d.epoch.store(now, std::memory_order_relaxed);
+    // The even split n t / T to start with.
+    cut_.assign(std::size_t(size_) + 1, 0);
+    for (std::size_t t = 0; t <= std::size_t(size_); ++t)
+      cut_[t] = std::uint32_t(std::uint64_t(kShareUnit) * t / std::uint64_t(size_));
+    busy_sum_.assign(std::size_t(size_), 0.0);
+    loops_ = 0;
     for (int t = 1; t < size_; ++t) workers_.emplace_back([this, t, now] { worker(t, now); });
   }
 
   std::mutex busy_;
+  // The split: thread t runs [n cut_[t] / kShareUnit, n cut_[t + 1] / kShareUnit) of a loop.
+  std::vector<std::uint32_t> cut_{0u, kShareUnit};
+  std::vector<double> busy_sum_;  // each thread's busy time in the current window
+  int loops_ = 0;
+  bool adaptive_ = adaptive_split();
   std::vector<std::thread> workers_;
   int size_ = 1;
   std::exception_ptr error_;
@@ -183,10 +265,13 @@ class Team {
   void (*chunk_)(void*, index_t, index_t) = nullptr;
   void* ctx_ = nullptr;
   index_t n_ = 0;
-  // The last epoch each worker finished, one cache line each: a worker's store and the
-  // caller's load are the only traffic on it.
+  Clock::time_point start_{};
+  // The last epoch each worker finished, and how long from the loop's start it took, one cache
+  // line each: a worker's stores and the caller's loads are the only traffic on it (the busy
+  // time is stored before the epoch's release and loaded after its acquire).
   struct alignas(64) Done {
     std::atomic<std::uint32_t> epoch{0};
+    std::atomic<Clock::rep> busy{0};
   };
   std::vector<Done> done_;
   alignas(64) std::atomic<int> sleepers_{0};

@@ -7,6 +7,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstring>
 #include <limits>
 #include <random>
@@ -122,6 +123,36 @@ TEST_CASE("The full paper step is bit-identical for 1 and 2 threads", "[parallel
   for (const auto& st : one.m.soil.get<field::EffectiveStress>()) smax = std::max(smax, st.cwiseAbs().maxCoeff());
   CHECK(vmax > 0.0);
   CHECK(smax > 0.0);
+}
+
+TEST_CASE("A cell list built in parallel chunks is the one built serially", "[parallel]") {
+  // 50 000 particles: more than two of CellList's 16 384-particle chunks, so with two threads
+  // the bounding box, the cell counts and the scatter run one chunk per thread.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  std::vector<Vec<2, double>> x;
+  for (int j = 0; j < 250; ++j)
+    for (int i = 0; i < 200; ++i) x.emplace_back(0.5 * (i + u(rng)), 0.5 * (j + u(rng)));
+  std::shuffle(x.begin(), x.end(), rng);  // so that the chunks' particles share cells
+  const double radius = 1.2;
+  set_threads(1);
+  CellList<2> one(radius);
+  one.build(x);
+  set_threads(2);
+  CellList<2> two(radius);
+  two.build(x);
+  REQUIRE(one.order().size() == x.size());
+  CHECK(one.order() == two.order());
+  for (index_t i = 0; i < x.size(); ++i) REQUIRE(one.cell_index(i) == two.cell_index(i));
+  // Neighbours, in visiting order, of every 97th particle.
+  for (index_t i = 0; i < x.size(); i += 97) {
+    std::vector<index_t> a, b;
+    one.for_each_neighbour(x[i], [&a](index_t j, const Vec<2, double>&, double) { a.push_back(j); });
+    two.for_each_neighbour(x[i], [&b](index_t j, const Vec<2, double>&, double) { b.push_back(j); });
+    REQUIRE(a == b);
+    REQUIRE(a.size() > 5);
+  }
+  set_threads(1);
 }
 
 TEST_CASE("parallel_max is the largest non-NaN value for any thread count", "[parallel]") {

@@ -225,8 +225,10 @@ TEST_CASE("The team's split moves with the threads' busy times, and every index 
   CHECK(team.share(0) >= unit / 4);
   CHECK(team.share(0) <= unit * 3 / 4);
   CHECK(team.share(0) + team.share(1) == unit);
+  // On a split set by hand: the caller runs the first quarter of a loop, the worker the rest,
+  // every index once.
+  team.set_split({0, unit / 4, unit});
   const index_t n = 100003;
-  const index_t share0 = team.share(0);
   const Visits v = visit(n);
   for (const int c : v.count) REQUIRE(c == 1);
   const std::vector<std::thread::id> order = runs(v);
@@ -234,7 +236,18 @@ TEST_CASE("The team's split moves with the threads' busy times, and every index 
   CHECK(order.front() == std::this_thread::get_id());
   index_t first = 0;
   while (first < n && v.by[first] == order.front()) ++first;
-  CHECK(first == n * share0 / unit);
+  CHECK(first == n / 4);
+  // A loop over two chunks (as parallel_max's and the cell list's) keeps the even split, one
+  // chunk each, and does not move the split.
+  team.set_split({0, unit / 4, unit});
+  std::vector<std::thread::id> chunk_by(2);
+  parallel_for(
+      2, [&](index_t c) { chunk_by[c] = std::this_thread::get_id(); }, 2);
+  CHECK(chunk_by[0] == std::this_thread::get_id());
+  CHECK(chunk_by[1] != std::this_thread::get_id());
+  CHECK(team.share(0) == unit / 4);
+  CHECK_THROWS_AS(team.set_split({0, unit}), std::invalid_argument);
+  CHECK_THROWS_AS(team.set_split({0, unit / 2, unit / 4}), std::invalid_argument);
   // Rebuilding the team starts it even again.
   set_threads(3);
   (void)visit(1000);

@@ -288,13 +288,14 @@ class CellList {
 
   static std::size_t max_cells(index_t n) { return std::max<std::size_t>(64 * n, std::size_t(1) << 22); }
 
-  /// f(t) for every chunk t, in parallel when there is more than one.
+  /// f(t) for every chunk t, in parallel when there is more than one (a loop of a couple of
+  /// iterations, so parallel_for's threshold is 2, not the particle loops' kParallelMin).
   template <class F>
   static void for_chunks(index_t chunks, F&& f) {
     if (chunks == 1) {
       f(index_t(0));
     } else {
-      parallel_for(chunks, f);
+      parallel_for(chunks, f, 2);
     }
   }
 

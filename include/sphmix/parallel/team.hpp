@@ -18,7 +18,8 @@
 /// even, n t / T as OpenMP's schedule(static), and every 256 loops moves towards the threads'
 /// measured speeds (rebalance()), so that a core the host slows down gets less to do. It
 /// moves slowly, so a particle stays on one thread from loop to loop, and its data in that
-/// core's cache; SPHMIX_TEAM_SPLIT=even keeps it even. Idle workers spin for a while (the gaps
+/// core's cache; SPHMIX_TEAM_SPLIT=even keeps it even. (Loops over a few chunks, fewer than
+/// kEvenBelow iterations, always split evenly.) Idle workers spin for a while (the gaps
 /// between a step's loops are a few microseconds) and then sleep on the epoch (C++20 atomic
 /// wait), so a program that stops stepping, or does serial work for long, does not keep a
 /// core busy; with OMP_WAIT_POLICY=passive they sleep at once.
@@ -41,6 +42,7 @@
 #include <exception>
 #include <memory>
 #include <mutex>
+#include <stdexcept>
 #include <string_view>
 #include <thread>
 #include <vector>
@@ -66,6 +68,10 @@ class Team {
   static constexpr std::uint32_t kShareUnit = 1u << 12;
   /// Loops between two adjustments of the split.
   static constexpr int kBalanceLoops = 256;
+  /// Loops of fewer iterations keep the even split and stay out of the balance: they are
+  /// loops over a few chunks (parallel_max's, the cell list's), one per thread, and a moved
+  /// split would give one thread two of them and the other none.
+  static constexpr index_t kEvenBelow = 64;
 
   /// The process's team (created on first use, joined at exit).
   static Team& instance() {
@@ -92,6 +98,7 @@ class Team {
     };
     ctx_ = const_cast<void*>(static_cast<const void*>(std::addressof(f)));
     n_ = n;
+    even_ = n < kEvenBelow;
     error_ = nullptr;
     start_ = Clock::now();
     // seq_cst store, then the sleepers count: pairs with the worker's seq_cst increment before
@@ -101,7 +108,7 @@ class Team {
     const Clock::rep busy = work(0);
     for (const Done& d : done_)
       while (d.epoch.load(std::memory_order_acquire) != epoch) cpu_relax();
-    balance(busy);
+    if (!even_) balance(busy);
     if (error_) std::rethrow_exception(error_);
     return true;
   }
@@ -110,6 +117,18 @@ class Team {
   /// a loop runs).
   [[nodiscard]] std::uint32_t share(int t) const {
     return t < 0 || t >= size_ ? 0u : cut_[std::size_t(t) + 1] - cut_[std::size_t(t)];
+  }
+
+  /// Sets the split (for tests and benchmarks; not while a loop runs): thread t runs
+  /// [n cut[t] / kShareUnit, n cut[t + 1] / kShareUnit) of the next loops, until the next
+  /// rebalance or rebuild. cut must have one entry more than the team has threads, start at 0,
+  /// end at kShareUnit and not decrease.
+  void set_split(const std::vector<std::uint32_t>& cut) {
+    bool ok = cut.size() == std::size_t(size_) + 1 && cut.front() == 0 && cut.back() == kShareUnit;
+    for (std::size_t t = 1; ok && t < cut.size(); ++t) ok = cut[t - 1] <= cut[t];
+    if (!ok)
+      throw std::invalid_argument("sphmix::detail::Team::set_split: not a split of a loop between the team's threads");
+    cut_ = cut;
   }
 
   /// The split after a window in which thread t, running the share cut[t + 1] − cut[t] of
@@ -173,8 +192,9 @@ class Team {
   // Runs thread t's chunk; returns the time from the loop's start to the chunk's end (a
   // worker's includes the time it took to see the start).
   Clock::rep work(int t) {
-    const index_t begin = n_ * cut_[std::size_t(t)] / kShareUnit;
-    const index_t end = n_ * cut_[std::size_t(t) + 1] / kShareUnit;
+    const auto size = static_cast<index_t>(size_);
+    const index_t begin = even_ ? n_ * static_cast<index_t>(t) / size : n_ * cut_[std::size_t(t)] / kShareUnit;
+    const index_t end = even_ ? n_ * static_cast<index_t>(t + 1) / size : n_ * cut_[std::size_t(t) + 1] / kShareUnit;
     in_team_loop() = true;
     try {
       chunk_(ctx_, begin, end);
@@ -265,6 +285,7 @@ class Team {
   void (*chunk_)(void*, index_t, index_t) = nullptr;
   void* ctx_ = nullptr;
   index_t n_ = 0;
+  bool even_ = false;  // this loop runs on the even split (n_ < kEvenBelow)
   Clock::time_point start_{};
   // The last epoch each worker finished, and how long from the loop's start it took, one cache
   // line each: a worker's stores and the caller's loads are the only traffic on it (the busy

@@ -184,6 +184,17 @@ TEST_CASE("rebalance moves the split half way to the one at which the threads fi
   cut = {0, 1365, 2730, unit};
   Team::rebalance(cut, {1.0, 1.0, 2.0});
   CHECK(cut == std::vector<std::uint32_t>{0, 1502, 3004, unit});
+  // Three threads, the last 100 times slower, window after window: its share is limited like
+  // the others' (its wanted share falls towards 0; limited to 682.7 = half the even share, the
+  // shares are scaled to fill the loop), so it never reaches 0 and stays above a third of the
+  // even share (455).
+  cut = {0, 1365, 2730, unit};
+  for (int w = 0; w < 20; ++w) {
+    Team::rebalance(cut, {1.0, 1.0, 100.0});
+    REQUIRE(cut[1] <= cut[2]);
+    REQUIRE(unit - cut[2] >= unit / 9);
+  }
+  CHECK(unit - cut[2] < 700u);  // it did move down from 1366
 }
 
 namespace {

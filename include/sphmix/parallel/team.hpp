@@ -135,8 +135,9 @@ class Team {
   /// every loop, was busy for busy[t] in all: the split at which all would have finished
   /// together gives each thread a share proportional to its speed share_t / busy_t, and the
   /// new split goes half way there from the old one, so that one noisy window moves it only
-  /// half as far. Each share stays within [1/2, 3/2] of the even one, on the kShareUnit grid
-  /// (the last thread takes the rest). Unchanged unless every thread was measured busy.
+  /// half as far. Each share is limited to [1/2, 3/2] of the even one, and the shares are then
+  /// scaled to fill the loop, on the kShareUnit grid. Unchanged unless every thread was
+  /// measured busy.
   static void rebalance(std::vector<std::uint32_t>& cut, const std::vector<double>& busy) {
     const std::size_t threads = busy.size();
     std::vector<double> old_share(threads), speed(threads, 0.0);
@@ -147,12 +148,21 @@ class Team {
       speed[t] = old_share[t] / busy[t];
       total += speed[t];
     }
+    // Every share limited, then all scaled to fill the loop: with three or more threads the
+    // last one's share is limited too, and no thread's share can reach 0 (from which its
+    // speed could never be measured again); the scaling keeps each above a third of the even
+    // share.
     const double even = double(kShareUnit) / double(threads);
+    std::vector<double> share(threads);
+    double sum = 0;
+    for (std::size_t t = 0; t < threads; ++t) {
+      const double wanted = 0.5 * (old_share[t] + double(kShareUnit) * speed[t] / total);
+      share[t] = std::min(1.5 * even, std::max(0.5 * even, wanted));
+      sum += share[t];
+    }
     std::uint32_t at = 0;
     for (std::size_t t = 0; t + 1 < threads; ++t) {
-      const double wanted = 0.5 * (old_share[t] + double(kShareUnit) * speed[t] / total);
-      const double share = std::min(1.5 * even, std::max(0.5 * even, wanted));
-      at = std::min<std::uint32_t>(kShareUnit, at + std::uint32_t(share + 0.5));
+      at = std::min<std::uint32_t>(kShareUnit, at + std::uint32_t(share[t] * double(kShareUnit) / sum + 0.5));
       cut[t + 1] = at;
     }
   }

@@ -229,8 +229,8 @@ TEST_CASE("The team's split moves with the threads' busy times, and every index 
   // goes to the balanced 9/32 of the indices for the caller (threads busy for 8c and
   // 8(1/2 − c) + 1/2); measured 1154–1183 of 4096 (9/32 is 1152). Under ctest's parallel
   // runs another process may hold either core, so where it goes is not asserted; that it
-  // stays within the limits, and that loops still run every index once in contiguous chunks
-  // of the new split, are.
+  // stays within the limits, and that every index still runs, are. (Chunks on a moved split
+  // are checked below, on one set by hand.)
   lopsided(2048, 8, 10 * detail::Team::kBalanceLoops);
   CAPTURE(team.share(0));
   CHECK(team.share(0) >= unit / 4);

@@ -59,9 +59,15 @@ if(MODE STREQUAL "restart")
       message(FATAL_ERROR "${f} differs between the straight and the restarted run")
     endif()
   endforeach()
-  # summary.txt: equal but for the wall-clock time.
+  # summary.txt: equal but for the wall-clock time (every other line, worst_pressure_error_late
+  # included, is compared).
   foreach(d straight restarted)
-    file(STRINGS ${WORK}/${d}/summary.txt lines REGEX "^[^w]")
+    file(STRINGS ${WORK}/${d}/summary.txt lines)
+    list(FILTER lines EXCLUDE REGEX "^wall_s =")
+    list(LENGTH lines kept)
+    if(kept LESS 5)
+      message(FATAL_ERROR "${WORK}/${d}/summary.txt has only ${kept} lines besides wall_s")
+    endif()
     set(summary_${d} "${lines}")
   endforeach()
   if(NOT summary_straight STREQUAL summary_restarted)

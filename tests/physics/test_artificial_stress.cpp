@@ -137,6 +137,10 @@ TEST_CASE("tensile instability: a stretched lattice pairs up without the artific
   // The remedy: the lattice holds, and quietly.
   CHECK(on.min_over_run > 0.98);
   CHECK(on.max_speed < 0.01);
+  // The paper's form at its ε = 0.2 (the library's default) resists the pairing, but does not
+  // hold this lattice as the lattice-free form does (soil.hpp: it needs ε ≈ 0.3–0.4 here).
+  CHECK(paper.min_over_run > off.min_over_run);
+  CHECK(paper.min_over_run < on.min_over_run);
 }
 
 TEST_CASE("artificial stress: no force on an undisturbed lattice, also at a free surface", "[physics][tensile]") {

@@ -99,6 +99,7 @@ class Team {
     ctx_ = const_cast<void*>(static_cast<const void*>(std::addressof(f)));
     n_ = n;
     even_ = n < kEvenBelow;
+    cut_data_ = cut_.data();
     error_ = nullptr;
     start_ = Clock::now();
     // seq_cst store, then the sleepers count: pairs with the worker's seq_cst increment before
@@ -203,8 +204,8 @@ class Team {
   // worker's includes the time it took to see the start).
   Clock::rep work(int t) {
     const auto size = static_cast<index_t>(size_);
-    const index_t begin = even_ ? n_ * static_cast<index_t>(t) / size : n_ * cut_[std::size_t(t)] / kShareUnit;
-    const index_t end = even_ ? n_ * static_cast<index_t>(t + 1) / size : n_ * cut_[std::size_t(t) + 1] / kShareUnit;
+    const index_t begin = even_ ? n_ * static_cast<index_t>(t) / size : n_ * cut_data_[t] / kShareUnit;
+    const index_t end = even_ ? n_ * static_cast<index_t>(t + 1) / size : n_ * cut_data_[t + 1] / kShareUnit;
     in_team_loop() = true;
     try {
       chunk_(ctx_, begin, end);
@@ -234,6 +235,8 @@ class Team {
 
   void worker(int t, std::uint32_t seen) {
     const int spins = spin_budget();
+    // done_ is not reallocated while the workers live (resize joins them first).
+    Done& done = done_[static_cast<std::size_t>(t - 1)];
     for (;;) {
       std::uint32_t e = epoch_.load(std::memory_order_acquire);
       for (int spin = 0; e == seen; e = epoch_.load(std::memory_order_acquire)) {
@@ -248,7 +251,6 @@ class Team {
       }
       seen = e;
       if (stop_) return;
-      Done& done = done_[static_cast<std::size_t>(t - 1)];
       done.busy.store(work(t), std::memory_order_relaxed);
       done.epoch.store(e, std::memory_order_release);
     }
@@ -284,19 +286,25 @@ class Team {
   int loops_ = 0;
   bool adaptive_ = adaptive_split();
   std::vector<std::thread> workers_;
-  int size_ = 1;
   std::exception_ptr error_;
   std::mutex error_mutex_;
-  // The published loop, written by the caller before the epoch's release and read by the
-  // workers after its acquire, shares the epoch's cache line: a worker that sees the new epoch
-  // has the loop too, one line transfer instead of two.
+  // Everything a worker reads to run a loop, written by the caller before the epoch's release
+  // and read by the workers after its acquire, shares the epoch's cache line, and nothing the
+  // caller writes at every loop (the mutex, the balance's counters) is on it: a worker that
+  // sees the new epoch has the loop too, one line transfer. (With the team's size on the line
+  // of the balance's loop counter and the split's pointer beside the mutex, both written by
+  // the caller at every loop, each start moved two more lines between the cores:
+  // BM_loop_start_join/team/threads:2 took a median 1.57 µs against 1.1 µs now, alternated;
+  // docs/performance.md, "Session 12".)
   alignas(64) std::atomic<std::uint32_t> epoch_{0};
   bool stop_ = false;
+  bool even_ = false;  // this loop runs on the even split (n_ < kEvenBelow)
+  int size_ = 1;
   void (*chunk_)(void*, index_t, index_t) = nullptr;
   void* ctx_ = nullptr;
   index_t n_ = 0;
-  bool even_ = false;  // this loop runs on the even split (n_ < kEvenBelow)
   Clock::time_point start_{};
+  const std::uint32_t* cut_data_ = nullptr;  // cut_.data()
   // The last epoch each worker finished, and how long from the loop's start it took, one cache
   // line each: a worker's stores and the caller's loads are the only traffic on it (the busy
   // time is stored before the epoch's release and loaded after its acquire).
@@ -304,7 +312,7 @@ class Team {
     std::atomic<std::uint32_t> epoch{0};
     std::atomic<Clock::rep> busy{0};
   };
-  std::vector<Done> done_;
+  alignas(64) std::vector<Done> done_;
   alignas(64) std::atomic<int> sleepers_{0};
 };
 

@@ -294,7 +294,7 @@ class Team {
   // sees the new epoch has the loop too, one line transfer. (With the team's size on the line
   // of the balance's loop counter and the split's pointer beside the mutex, both written by
   // the caller at every loop, each start moved two more lines between the cores:
-  // BM_loop_start_join/team/threads:2 took a median 1.57 µs against 1.1 µs now, alternated;
+  // BM_loop_start_join/team/threads:2 took a median 1.60 µs against 1.18 µs now, alternated;
   // docs/performance.md, "Session 12".)
   alignas(64) std::atomic<std::uint32_t> epoch_{0};
   bool stop_ = false;

@@ -23,7 +23,7 @@
 namespace sphmix {
 
 /// Loops with fewer iterations than this run on the calling thread: starting and joining a
-/// loop on two threads costs about 1.5 µs with the team (3.6 µs with OpenMP regions),
+/// loop on two threads costs about 1.2 µs with the team (3.6 µs with OpenMP regions),
 /// more than a couple of hundred particles' neighbour sums gain from a second thread
 /// (docs/performance.md, "The full two-phase step").
 inline constexpr index_t kParallelMin = 256;
@@ -108,7 +108,7 @@ T parallel_max(index_t n, T init, F&& f) {
 /// Particles per thread below which another thread costs more than it gains. A step runs
 /// some 35 parallel loops. With an OpenMP region per loop (3.7 µs to start and join on this
 /// 2-core machine) two threads ran the paper's 1 600 particles slower than one, and this was
-/// 5000; with the thread team (about 1.5 µs) two threads run the paper case 1.15–1.4×
+/// 5000; with the thread team (about 1.5 µs then) two threads run the paper case 1.15–1.4×
 /// faster than one, and the 2 × 512-particle layer 1.07–1.4× (docs/performance.md,
 /// "Session 8"). Below kParallelMin particles per phase the loops run serially anyway.
 inline constexpr index_t kParticlesPerThread = 500;

@@ -8,8 +8,9 @@
 /// 3.6–3.7 µs to start and join a region (two regions per iteration of a 1000-element loop,
 /// against one region running both loops: 7.3 µs against 5.3 µs), so opening and closing
 /// regions was some 15 % of a two-thread step. Here a start is one store that the spinning
-/// workers see, and a join is one flag per worker that the caller spins on: 1.5 µs for both
-/// on two threads (bench_core BM_loop_start_join; docs/performance.md, "Session 8").
+/// workers see, and a join is one flag per worker that the caller spins on: 1.1–1.2 µs for
+/// both on two threads (bench_core BM_loop_start_join; docs/performance.md, "Session 8", and
+/// "Session 12" for the cache-line layout that brought it down from 1.5–1.6 µs).
 ///
 /// How: the calling thread publishes the loop (a type-erased chunk function and its range),
 /// bumps an epoch counter and runs the first chunk itself; each worker runs its own

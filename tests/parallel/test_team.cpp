@@ -43,7 +43,7 @@ std::vector<std::thread::id> runs(const Visits& v) {
 }
 }  // namespace
 
-TEST_CASE("parallel_for visits every index once, in static contiguous chunks", "[parallel]") {
+TEST_CASE("parallel_for visits every index once, in contiguous chunks on the current split", "[parallel]") {
   for (const int threads : {1, 2, 3}) {
     set_threads(threads);
     const int used = max_threads();  // 1 without OpenMP

@@ -24,7 +24,8 @@ sphmix_add_test(test_particles SOURCES particles/test_particle_set.cpp LABELS un
 sphmix_add_test(test_neighbour SOURCES neighbour/test_neighbour_search.cpp neighbour/test_pair_list.cpp
                 neighbour/test_spatial_order.cpp LABELS unit)
 sphmix_add_test(test_operators SOURCES operators/test_operators.cpp LABELS unit)
-sphmix_add_test(test_parallel SOURCES parallel/test_determinism.cpp parallel/test_team.cpp LABELS unit)
+sphmix_add_test(test_parallel SOURCES parallel/test_determinism.cpp parallel/test_team.cpp parallel/test_governor.cpp
+                LABELS unit)
 # The same determinism checks with OpenMP regions instead of the thread team (the
 # SPHMIX_OPENMP_REGIONS fallback of parallel/for_each.hpp), so that it stays correct.
 sphmix_add_test(test_parallel_openmp_regions SOURCES parallel/test_determinism.cpp LABELS unit)

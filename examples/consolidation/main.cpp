@@ -23,6 +23,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -41,25 +42,26 @@ using namespace sphmix;
 
 namespace {
 
-// A finite number > 0 (CLI11's PositiveNumber prints the whole range of double on failure).
-const CLI::Validator positive{[](std::string& text) -> std::string {
-                                double v = 0;
-                                std::istringstream in(text);
-                                if (!(in >> v) || !(in >> std::ws).eof() || !(v > 0) || !std::isfinite(v)) {
-                                  return "'" + text + "' is outside the allowed range (0, inf)";
-                                }
-                                return {};
-                              },
-                              "POSITIVE"};
-const CLI::Validator non_negative{[](std::string& text) -> std::string {
-                                    double v = 0;
-                                    std::istringstream in(text);
-                                    if (!(in >> v) || !(in >> std::ws).eof() || !(v >= 0) || !std::isfinite(v)) {
-                                      return "'" + text + "' is outside the allowed range [0, inf)";
-                                    }
-                                    return {};
-                                  },
-                                  "NON-NEGATIVE"};
+// Number validators that say which mistake was made: not a number at all, or a number out of
+// range (CLI11's PositiveNumber prints the whole range of double on failure, and a range check
+// alone called "abc" out of range).
+CLI::Validator number_in(const char* name, const char* range, bool (*ok)(double), bool integer = false) {
+  return CLI::Validator(
+      [range, ok, integer](std::string& text) -> std::string {
+        double v = 0;
+        std::istringstream in(text);
+        if (!(in >> v) || !(in >> std::ws).eof())
+          return "'" + text + "' is not " + (integer ? "a whole number" : "a number");
+        if (integer && v != std::floor(v)) return "'" + text + "' is not a whole number";
+        if (!std::isfinite(v) || !ok(v)) return "'" + text + "' is outside the allowed range " + range;
+        return {};
+      },
+      name);
+}
+const CLI::Validator positive = number_in("POSITIVE", "(0, inf)", [](double v) { return v > 0; });
+const CLI::Validator non_negative = number_in("NON-NEGATIVE", "[0, inf)", [](double v) { return v >= 0; });
+const CLI::Validator non_negative_integer =
+    number_in("NON-NEGATIVE INTEGER", "[0, inf)", [](double v) { return v >= 0 && v <= 1e9; }, true);
 
 constexpr int kBadInput = 2;
 constexpr int kRunFailed = 3;
@@ -185,7 +187,10 @@ int run(const Options& opt) {
   auto override_text = [](const char* option, double v) {
     return std::string(option) + " " + detail::scenario::format_number(v);
   };
-  if (!opt.output.empty()) s.output.directory = opt.output;
+  if (!opt.output.empty()) {
+    s.output.directory = opt.output;
+    overrides.emplace_back("output.directory", "--output " + opt.output);
+  }
   if (opt.spacing > 0) {
     s.geometry.spacing = opt.spacing;
     overrides.emplace_back("geometry.spacing", override_text("--spacing", opt.spacing));
@@ -194,7 +199,10 @@ int run(const Options& opt) {
     s.numerics.end_time = opt.end_time;
     overrides.emplace_back("numerics.end_time", override_text("--end-time", opt.end_time));
   }
-  if (opt.threads >= 0) s.numerics.threads = opt.threads;
+  if (opt.threads >= 0) {
+    s.numerics.threads = opt.threads;
+    overrides.emplace_back("numerics.threads", "--threads " + std::to_string(opt.threads));
+  }
   if (opt.checkpoint_interval >= 0) s.output.checkpoint_interval = opt.checkpoint_interval;
   // Keep only the output times the shortened run reaches.
   std::vector<double> times;
@@ -203,26 +211,59 @@ int run(const Options& opt) {
   s.output.profile_times = times;
   // Checks after the overrides, and against the stability limit: point into the file where it
   // sets the key.
-  auto located = [&](const ScenarioError& e) {
+  auto where_set = [&](std::string_view key) {
     std::string where =
-        opt.scenario.empty() ? std::string("built-in scenario") : scenario_key_location(opt.scenario, e.key());
+        opt.scenario.empty() ? std::string("built-in scenario") : scenario_key_location(opt.scenario, key);
+    for (const auto& [k, text] : overrides)
+      if (k == key) where = "command line (" + text + ")";
+    return where;
+  };
+  auto located = [&](const ScenarioError& e) {
+    // The overrides that change results are listed too: a limit may bind because of them.
     std::string also;
     for (const auto& [key, text] : overrides) {
-      if (key == e.key()) where = "command line (" + text + ")";
+      if (std::find(result_neutral_keys.begin(), result_neutral_keys.end(), key) != result_neutral_keys.end()) continue;
       also += (also.empty() ? " (command-line overrides: " : ", ") + text;
     }
-    return ScenarioError(where + ": " + e.what() + (also.empty() ? "" : also + ")"), e.key());
+    return ScenarioError(where_set(e.key()) + ": " + e.what() + (also.empty() ? "" : also + ")"), e.key());
   };
   try {
     validate(s);
   } catch (const ScenarioError& e) {
     throw located(e);
   }
+  // More threads than the cores this process may use only make every loop wait at its join for
+  // a descheduled thread, and a mistyped count (100000 for 10) would exhaust the machine's
+  // threads: the count is capped at the cores, with a warning that says where it was set.
+  // (A scenario written for a bigger machine still runs here, hence a warning, not a refusal.)
+  if (const int cores = available_cores(); s.numerics.threads > cores) {
+    std::fprintf(stderr,
+                 "consolidation: warning: %s: numerics.threads = %d is above the %d core(s) this process may use "
+                 "(allowed range [0, %d], 0 = automatic): using %d\n",
+                 where_set("numerics.threads").c_str(), s.numerics.threads, cores, cores, cores);
+    s.numerics.threads = cores;
+  }
+  // The output directory, before anything runs: one that cannot be created or written is a bad
+  // input (exit 2), not a failure after the set-up.
+  const fs::path out = s.output.directory;
+  try {
+    fs::create_directories(out);
+    write_file_atomically(out / "scenario.toml", to_toml(s));
+  } catch (const std::exception& e) {
+    throw located(ScenarioError("output directory '" + out.string() + "' cannot be used: " + e.what(),
+                                "output.directory"));
+  }
   // ---- particles and stepping policy ----------------------------------------------------
   ConsolidationMixture m = make_consolidation_mixture(s);
-  // numerics.threads = 0: as many threads as the problem size repays (two at the paper's 1 600
-  // particles on a 2-core machine; see threads_for).
-  set_threads(s.numerics.threads > 0 ? s.numerics.threads : threads_for(m.soil.owned_size() + m.water.owned_size()));
+  // numerics.threads = 0: at most as many threads as the problem size repays (two at the paper's
+  // 1 600 particles on a 2-core machine; see threads_for), and each loop on the count the thread
+  // team measures to be fastest now (parallel/governor.hpp: fewer when other processes take the
+  // cores); a count given explicitly is used as it is.
+  if (s.numerics.threads > 0) {
+    set_threads(s.numerics.threads);
+  } else {
+    set_adaptive_threads(threads_for(m.soil.owned_size() + m.water.owned_size()));
+  }
   // The time step: adaptive from the coupled wave speed (and viscosity, drag), or the fixed
   // one requested, which must not exceed the stability limit.
   TimeStepChoice limit;
@@ -234,9 +275,6 @@ int run(const Options& opt) {
   const double dt = limit.dt;
   ConsolidationStep step = make_consolidation_step(s, dt);
   Plate<2>& plate = consolidation_plate(step);
-  const fs::path out = s.output.directory;
-  fs::create_directories(out);
-  write_file_atomically(out / "scenario.toml", to_toml(s));
 
   const double kf = s.water_bulk_modulus();
   const verification::Biot1D biot(s.geometry.height, s.constrained_modulus(), kf, s.soil.porosity, s.soil.conductivity,
@@ -640,19 +678,42 @@ int run(const Options& opt) {
   return 0;
 }
 
+// The arguments CLI11 left over (allow_extras), as a message: an unknown option with the nearest
+// known one, or a second positional argument. Empty if there are none.
+std::string unknown_arguments(const CLI::App& app) {
+  std::vector<std::string> known;
+  for (const CLI::Option* o : app.get_options()) {
+    if (o->get_group().empty()) continue;  // the hidden test hooks are not suggested
+    for (const std::string& l : o->get_lnames()) known.push_back("--" + l);
+    for (const std::string& c : o->get_snames()) known.push_back("-" + c);
+  }
+  std::string msg;
+  for (const std::string& arg : app.remaining()) {
+    if (!msg.empty()) msg += "; ";
+    if (arg.size() > 1 && arg[0] == '-') {
+      const std::string name = arg.substr(0, arg.find('='));
+      msg += "unknown option '" + name + "' (did you mean '" + detail::scenario::nearest(name, known) + "'?)";
+    } else {
+      msg += "unexpected argument '" + arg + "' (only one scenario file is taken)";
+    }
+  }
+  return msg;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"sphmix: 2-D consolidation of a saturated layer (two-phase SPH), compared with Biot's solution"};
   Options opt;
-  app.add_option("scenario", opt.scenario, "TOML scenario file (default: the paper's case, built in)")
-      ->check(CLI::ExistingFile);
+  // The scenario file is checked after the parse, once no option is left unknown: a misspelt
+  // option's value ("--spacng 0.5") would otherwise land here and be reported as a missing file.
+  app.add_option("scenario", opt.scenario, "TOML scenario file (default: the paper's case, built in)");
   app.add_option("-o,--output", opt.output, "Output directory (overrides output.directory)");
   app.add_option("--spacing", opt.spacing, "Particle spacing in m (overrides geometry.spacing)")->check(positive);
   app.add_option("--end-time", opt.end_time, "Simulated time in s (overrides numerics.end_time)")->check(positive);
   app.add_option("--threads", opt.threads,
-                 "OpenMP threads, 0 = automatic: one per 500 particles, at most all (overrides numerics.threads)")
-      ->check(non_negative);
+                 "OpenMP threads, 0 = automatic: one per 500 particles, at most all cores (overrides numerics.threads)")
+      ->check(non_negative_integer);
   app.add_flag("!--no-plots", opt.plots, "Do not run gnuplot for the PNG figures");
   app.add_flag("!--no-vtu", opt.vtu, "Do not write VTU snapshots");
   app.add_flag("-q,--quiet", opt.quiet, "No progress lines");
@@ -669,11 +730,21 @@ int main(int argc, char** argv) {
   // Test hooks (hidden): exercise the signal and blow-up paths deterministically.
   app.add_option("--raise-signal-at-step", opt.raise_signal_at_step, "Raise SIGTERM after this step")->group("");
   app.add_option("--poison-at-step", opt.poison_at_step, "Make one water density NaN after this step")->group("");
+  app.allow_extras();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : kBadInput;
+  }
+  if (const std::string unknown = unknown_arguments(app); !unknown.empty()) {
+    std::fprintf(stderr, "consolidation: bad input: %s\nRun with --help for the options.\n", unknown.c_str());
+    return kBadInput;
+  }
+  if (!opt.scenario.empty() && !fs::is_regular_file(opt.scenario)) {
+    std::fprintf(stderr, "consolidation: bad input: scenario file '%s' %s\n", opt.scenario.c_str(),
+                 fs::exists(opt.scenario) ? "is not a regular file" : "does not exist");
+    return kBadInput;
   }
   try {
     return run(opt);

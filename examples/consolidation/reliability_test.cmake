@@ -6,7 +6,9 @@
 #   blowup    a scenario that blows up, and a NaN injected at step 40 (--poison-at-step): exit 3,
 #             the diagnostic names particle, field, time and step, the last good state is
 #             written and restarts.
-#   bad_input every file in bad_inputs/ exits with 2 and the message its "# expect:" line gives.
+#   bad_input every file in bad_inputs/ exits with 2 and the message its "# expect:" line gives;
+#             command-line mistakes exit with 2 and name the mistake; a thread count above the
+#             cores is capped with a warning.
 cmake_minimum_required(VERSION 3.25)
 
 set(common ${SRC}/paper.toml --spacing 1.0 --end-time 0.6 --no-plots --threads 1 -q)
@@ -101,8 +103,31 @@ elseif(MODE STREQUAL "bad_input")
     string(REGEX REPLACE "^# expect: " "" expect "${first}")
     run_example(2 "${expect}" ${c} --no-plots -q -o ${WORK}/out)
   endforeach()
-  run_example(2 "" ${SRC}/no_such_file.toml)
-  run_example(2 "" --spacing -1)
+  run_example(2 "scenario file '${SRC}/no_such_file.toml' does not exist" ${SRC}/no_such_file.toml)
+  run_example(2 "--spacing: '-1' is outside the allowed range (0, inf)" --spacing -1)
+  # The command line's mistakes are named: not a number, an unknown option (with the nearest
+  # known one, not "file does not exist" for its value), a second positional argument, an
+  # output directory that cannot be created (before anything runs).
+  run_example(2 "--spacing: 'abc' is not a number" --spacing abc)
+  run_example(2 "--threads: '1.5' is not a whole number" --threads 1.5)
+  run_example(2 "unknown option '--spacng' (did you mean '--spacing'?)" --spacng 0.5)
+  run_example(2 "unexpected argument 'second.toml' (only one scenario file is taken)" ${SRC}/paper.toml second.toml)
+  file(WRITE ${WORK}/a_file "not a directory\n")
+  run_example(2 "command line (--output ${WORK}/a_file): output directory '${WORK}/a_file' cannot be used"
+              ${SRC}/paper.toml -o ${WORK}/a_file)
+  file(READ ${WORK}/a_file kept)
+  if(NOT kept STREQUAL "not a directory\n")
+    message(FATAL_ERROR "the refused output path ${WORK}/a_file was changed")
+  endif()
+  # A thread count above the cores (a typo, or a scenario from a bigger machine) is capped with a
+  # warning that says where it was set, from the command line and from the scenario file; the
+  # run goes on, on at most the process's cores.
+  set(tiny --spacing 1.0 --no-plots --no-vtu -q)
+  run_example(0 "command line (--threads 100000): numerics.threads = 100000 is above the" ${SRC}/paper.toml ${tiny}
+              --end-time 0.02 --threads 100000 -o ${WORK}/threads_cli)
+  file(WRITE ${WORK}/threads.toml "[numerics]\nthreads = 100000\nend_time = 0.02\n[output]\nprofile_times = [0.01]\n")
+  run_example(0 "threads.toml:2:11: numerics.threads = 100000 is above the" ${WORK}/threads.toml ${tiny}
+              -o ${WORK}/threads_file)
 else()
   message(FATAL_ERROR "unknown MODE '${MODE}'")
 endif()

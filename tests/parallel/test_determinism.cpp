@@ -47,7 +47,7 @@ TEST_CASE("SPH sums are bit-identical for 1 and 2 threads", "[parallel]") {
     }
   set_threads(1);
   const Result one = compute(x, m);
-  set_threads(2);
+  set_threads(2, Oversubscribe::yes);
   const Result two = compute(x, m);
   REQUIRE(one.rho.size() == two.rho.size());
   CHECK(std::memcmp(one.rho.data(), two.rho.data(), one.rho.size() * sizeof(double)) == 0);
@@ -89,7 +89,7 @@ bool same_columns(const Set& a, const Set& b) {
 }
 
 PaperRun run_paper_steps(int threads, int steps) {
-  set_threads(threads);
+  set_threads(threads, Oversubscribe::yes);
   ConsolidationScenario s;  // the paper's case: 800 + 800 particles
   ConsolidationMixture m = make_consolidation_mixture(s);
   const double dt = consolidation_time_step(s, m).dt;
@@ -138,7 +138,7 @@ TEST_CASE("A cell list built in parallel chunks is the one built serially", "[pa
   set_threads(1);
   CellList<2> one(radius);
   one.build(x);
-  set_threads(2);
+  set_threads(2, Oversubscribe::yes);
   CellList<2> two(radius);
   two.build(x);
   REQUIRE(one.order().size() == x.size());
@@ -163,7 +163,7 @@ TEST_CASE("parallel_max is the largest non-NaN value for any thread count", "[pa
   v[77777] = 2.5;
   v[12] = std::numeric_limits<double>::quiet_NaN();
   for (int t : {1, 2}) {
-    set_threads(t);
+    set_threads(t, Oversubscribe::yes);
     CHECK(parallel_max(v.size(), 0.0, [&](index_t i) { return v[i]; }) == 2.5);
     CHECK(parallel_max(index_t(0), -1.0, [&](index_t i) { return v[i]; }) == -1.0);
   }

@@ -16,6 +16,10 @@
 #include <thread>
 #include <vector>
 
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
 using namespace sphmix;
 
 namespace {
@@ -45,7 +49,7 @@ std::vector<std::thread::id> runs(const Visits& v) {
 
 TEST_CASE("parallel_for visits every index once, in contiguous chunks on the current split", "[parallel]") {
   for (const int threads : {1, 2, 3}) {
-    set_threads(threads);
+    set_threads(threads, Oversubscribe::yes);
     const int used = max_threads();  // 1 without OpenMP
     for (const index_t n : {index_t(0), index_t(1), kParallelMin - 1, kParallelMin, index_t(1000), index_t(100003)}) {
       CAPTURE(threads, n);
@@ -70,11 +74,11 @@ TEST_CASE("parallel_for visits every index once, in contiguous chunks on the cur
       }
     }
   }
-  set_threads(2);
+  set_threads(2, Oversubscribe::yes);
 }
 
 TEST_CASE("An exception in a loop body reaches the caller, and the team still works", "[parallel]") {
-  set_threads(2);
+  set_threads(2, Oversubscribe::yes);
   const index_t n = 4096;
   // Thrown in the last chunk (a worker's when there are two threads).
   CHECK_THROWS_WITH(parallel_for(n,
@@ -93,7 +97,7 @@ TEST_CASE("An exception in a loop body reaches the caller, and the team still wo
 }
 
 TEST_CASE("Nested and concurrent parallel_for run serially instead of deadlocking", "[parallel]") {
-  set_threads(2);
+  set_threads(2, Oversubscribe::yes);
   const index_t n = 1024;
   // A loop body that runs a loop: the inner loop runs whole on the thread of the outer index.
   std::vector<int> inner_total(n, 0);
@@ -130,18 +134,18 @@ TEST_CASE("Nested and concurrent parallel_for run serially instead of deadlockin
 }
 
 TEST_CASE("The team wakes after sleeping and follows set_threads", "[parallel]") {
-  set_threads(2);
+  set_threads(2, Oversubscribe::yes);
   (void)visit(10000);
   // Long enough for the workers to stop spinning and sleep.
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   const Visits v = visit(10000);
   for (const int c : v.count) REQUIRE(c == 1);
   CHECK(runs(v).size() == static_cast<std::size_t>(max_threads()));
-  set_threads(3);
+  set_threads(3, Oversubscribe::yes);
   CHECK(runs(visit(10000)).size() == static_cast<std::size_t>(max_threads()));
   set_threads(1);
   CHECK(runs(visit(10000)).size() == 1);
-  set_threads(2);
+  set_threads(2, Oversubscribe::yes);
   CHECK(runs(visit(10000)).size() == static_cast<std::size_t>(max_threads()));
 }
 
@@ -215,14 +219,14 @@ void lopsided(index_t n, int slow_over_fast, int loops) {
 }  // namespace
 
 TEST_CASE("The team's split moves with the threads' busy times, and every index still runs once", "[parallel]") {
-  set_threads(2);
+  set_threads(2, Oversubscribe::yes);
   if (max_threads() < 2) return;  // serial build
   auto& team = detail::Team::instance();
   const auto unit = detail::Team::kShareUnit;
   // A fresh team starts even (rebuilt here: to three threads and back).
-  set_threads(3);
+  set_threads(3, Oversubscribe::yes);
   (void)visit(1000);
-  set_threads(2);
+  set_threads(2, Oversubscribe::yes);
   (void)visit(1000);
   CHECK(team.share(0) == unit / 2);
   // The caller's half of the indices costs 8 times the other's. On a quiet machine the split
@@ -260,9 +264,42 @@ TEST_CASE("The team's split moves with the threads' busy times, and every index 
   CHECK_THROWS_AS(team.set_split({0, unit}), std::invalid_argument);
   CHECK_THROWS_AS(team.set_split({0, unit / 2, unit / 4}), std::invalid_argument);
   // Rebuilding the team starts it even again.
-  set_threads(3);
+  set_threads(3, Oversubscribe::yes);
   (void)visit(1000);
-  set_threads(2);
+  set_threads(2, Oversubscribe::yes);
   (void)visit(1000);
   CHECK(team.share(0) == unit / 2);
+}
+
+TEST_CASE("An absurd thread count is capped at the process's cores, by set_threads and by OpenMP's setting",
+          "[parallel]") {
+  const int cores = available_cores();
+  REQUIRE(cores >= 1);
+  // A mistyped count (100000 for 10) must not start threads until the process limit is hit.
+#if defined(_OPENMP)
+  CHECK(set_threads(100000) == cores);
+#else
+  CHECK(set_threads(100000) == 1);
+#endif
+  CHECK(max_threads() <= cores);
+  CHECK(thread_limit() == cores);
+  CHECK_THROWS_WITH(set_threads(0), Catch::Matchers::Contains("thread count 0 is outside the allowed range [1, "));
+  CHECK_THROWS_AS(set_threads(-4), std::invalid_argument);
+#if defined(_OPENMP)
+  // OMP_NUM_THREADS (or omp_set_num_threads by another part of a program) above the cores is
+  // capped too: a loop then runs on at most `cores` threads.
+  omp_set_num_threads(100000);
+  CHECK(max_threads() == cores);
+  const Visits v = visit(100003);
+  for (const int c : v.count) REQUIRE(c == 1);
+  CHECK(runs(v).size() <= static_cast<std::size_t>(cores));
+  // Asked for explicitly, more threads than cores are allowed, up to kMaxThreads.
+  CHECK(set_threads(cores + 1, Oversubscribe::yes) == cores + 1);
+  CHECK(max_threads() == cores + 1);
+  CHECK(set_threads(100000, Oversubscribe::yes) == kMaxThreads);
+  // And a later plain call lowers the limit to the cores again.
+  CHECK(set_threads(100000) == cores);
+  CHECK(thread_limit() == cores);
+#endif
+  set_threads(1);
 }

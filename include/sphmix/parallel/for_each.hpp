@@ -13,11 +13,18 @@
 #include <sphmix/parallel/team.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
+#include <stdexcept>
+#include <string>
+#include <thread>
 #include <vector>
 
 #if defined(_OPENMP)
 #include <omp.h>
+#endif
+#if defined(__linux__)
+#include <sched.h>
 #endif
 
 namespace sphmix {
@@ -30,10 +37,57 @@ inline constexpr index_t kParallelMin = 256;
 /// The same for loops that do only a few operations per particle (copies, kicks, drifts).
 inline constexpr index_t kParallelMinCheap = 16384;
 
-/// Number of threads parallel_for will use.
+/// CPUs this process may run on: its affinity mask on Linux (what taskset, a cgroup cpuset or a
+/// batch scheduler's binding leaves it), else std::thread::hardware_concurrency(); at least 1.
+/// Read once, at the first call: parallel_for consults the limit at every loop.
+inline int available_cores() {
+  static const int cores = [] {
+#if defined(__linux__)
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+#endif
+    const unsigned hw = std::thread::hardware_concurrency();
+    return hw > 0 ? static_cast<int>(hw) : 1;
+  }();
+  return cores;
+}
+
+/// The most threads any sphmix loop runs on when oversubscription is asked for explicitly.
+inline constexpr int kMaxThreads = 256;
+
+/// Whether set_threads may start more threads than the process has cores. More threads than
+/// cores only make every loop wait for a descheduled thread at its join, so the default refuses
+/// them; tests of the thread team's logic on a small machine ask for them.
+enum class Oversubscribe : bool { no, yes };
+
+namespace detail {
+// The thread limit set_threads(n, Oversubscribe::yes) raised; 0: available_cores().
+inline std::atomic<int>& oversubscribed_limit() {
+  static std::atomic<int> limit{0};
+  return limit;
+}
+// Whether the governor picks each loop's thread count (up to max_threads()): until
+// set_threads fixes a count, and after set_adaptive_threads.
+inline std::atomic<bool>& adaptive_threads() {
+  static std::atomic<bool> adaptive{true};
+  return adaptive;
+}
+}  // namespace detail
+
+/// The most threads parallel_for will use: available_cores(), unless set_threads raised it
+/// with Oversubscribe::yes. OMP_NUM_THREADS and omp_set_num_threads above it are capped, so no
+/// environment variable or library call can make sphmix start threads by the thousand.
+inline int thread_limit() {
+  const int raised = detail::oversubscribed_limit().load(std::memory_order_relaxed);
+  return raised > 0 ? raised : available_cores();
+}
+
+/// Number of threads parallel_for will use: OpenMP's (OMP_NUM_THREADS, set_threads), at most
+/// thread_limit().
 inline int max_threads() {
 #if defined(_OPENMP)
-  return omp_get_max_threads();
+  return std::min(omp_get_max_threads(), thread_limit());
 #else
   return 1;
 #endif
@@ -46,16 +100,20 @@ void parallel_for(index_t n, F&& f, index_t min_parallel = kParallelMin) {
   const auto count = static_cast<std::ptrdiff_t>(n);
 #if defined(_OPENMP)
   if (n >= min_parallel && !omp_in_parallel()) {
-    const int threads = omp_get_max_threads();
+    const int threads = max_threads();
     if (threads > 1) {
 #if defined(SPHMIX_OPENMP_REGIONS)
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads)
       for (std::ptrdiff_t i = 0; i < count; ++i) {
         f(static_cast<index_t>(i));
       }
       return;
 #else
-      if (detail::Team::instance().run(n, f, threads)) return;
+      if (detail::adaptive_threads().load(std::memory_order_relaxed)) {
+        if (detail::Team::instance().run_governed(n, f, threads)) return;
+      } else if (detail::Team::instance().run(n, f, threads)) {
+        return;
+      }
 #endif
     }
   }
@@ -120,10 +178,42 @@ inline constexpr index_t kParticlesPerThread = 500;
   return static_cast<int>(std::min<index_t>(wanted, static_cast<index_t>(max_threads())));
 }
 
-/// Sets the number of threads for later parallel loops (no effect without OpenMP).
-inline void set_threads([[maybe_unused]] int n) {
+/// Sets the number of threads for later parallel loops and returns the number set: n, capped
+/// at available_cores() (or, with Oversubscribe::yes, at kMaxThreads), so that a mistyped count
+/// cannot exhaust the machine's threads; compare the result with n to tell the user. Throws
+/// std::invalid_argument for n < 1. Every loop then runs on that many threads (a fixed count,
+/// as benchmarks want), until set_adaptive_threads. Without OpenMP nothing changes and 1 is
+/// returned.
+inline int set_threads(int n, Oversubscribe oversubscribe = Oversubscribe::no);
+
+/// As set_threads(n), but n is the most threads a loop runs on: each loop runs on the count
+/// that the team's governor measures to be fastest now, between 1 and n (parallel/governor.hpp;
+/// results are the same for any count). This is the default, with n = OpenMP's count capped at
+/// the cores, until set_threads is called: on a machine where other processes run, threads
+/// that wait at every join for a descheduled one are dropped, and taken back when the
+/// contention ends.
+inline int set_adaptive_threads(int n) {
+  const int used = set_threads(n);
+  detail::adaptive_threads().store(true, std::memory_order_relaxed);
+  return used;
+}
+
+inline int set_threads(int n, Oversubscribe oversubscribe) {
+  if (n < 1) {
+    throw std::invalid_argument("sphmix::set_threads: thread count " + std::to_string(n) +
+                                " is outside the allowed range [1, " + std::to_string(available_cores()) + "]");
+  }
 #if defined(_OPENMP)
-  omp_set_num_threads(n);
+  const int limit = oversubscribe == Oversubscribe::yes ? kMaxThreads : available_cores();
+  const int used = std::min(n, limit);
+  detail::oversubscribed_limit().store(oversubscribe == Oversubscribe::yes ? used : 0, std::memory_order_relaxed);
+  detail::adaptive_threads().store(false, std::memory_order_relaxed);
+  omp_set_num_threads(used);
+  return used;
+#else
+  (void)oversubscribe;
+  detail::adaptive_threads().store(false, std::memory_order_relaxed);
+  return 1;
 #endif
 }
 

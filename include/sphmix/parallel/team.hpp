@@ -33,6 +33,7 @@
 /// thrown; the others are dropped).
 
 #include <sphmix/core/types.hpp>
+#include <sphmix/parallel/governor.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -92,6 +93,50 @@ class Team {
     if (in_team_loop()) return false;
     std::unique_lock<std::mutex> lock(busy_, std::try_to_lock);
     if (!lock.owns_lock()) return false;
+    run_locked(n, f, threads);
+    return true;
+  }
+
+  /// As run(), on the number of threads (at most max_threads) that the governor finds fastest
+  /// now (parallel/governor.hpp); on one thread the caller runs the loop itself, with no
+  /// worker woken.
+  template <class F>
+  bool run_governed(index_t n, F& f, int max_threads) {
+    if (in_team_loop()) return false;
+    std::unique_lock<std::mutex> lock(busy_, std::try_to_lock);
+    if (!lock.owns_lock()) return false;
+    const int threads = governor_.threads(max_threads);
+    const Clock::time_point t0 = Clock::now();
+    if (threads > 1) {
+      run_locked(n, f, threads);
+    } else {
+      // Marked as a team loop, so that a parallel_for inside f runs serially instead of
+      // trying the mutex this thread holds.
+      struct Mark {
+        Mark() { in_team_loop() = true; }
+        ~Mark() { in_team_loop() = false; }
+        Mark(const Mark&) = delete;
+        Mark& operator=(const Mark&) = delete;
+      } mark;
+      for (index_t i = 0; i < n; ++i) f(i);
+    }
+    governor_.record(std::chrono::duration<double>(Clock::now() - t0).count());
+    return true;
+  }
+
+  /// The governor's state (for tests and benchmarks; not while a loop runs).
+  [[nodiscard]] const ThreadGovernor& governor() const { return governor_; }
+
+  /// Thread t's share of the next loop, out of kShareUnit (for tests and benchmarks; not while
+  /// a loop runs).
+  [[nodiscard]] std::uint32_t share(int t) const {
+    return t < 0 || t >= size_ ? 0u : cut_[std::size_t(t) + 1] - cut_[std::size_t(t)];
+  }
+
+ private:
+  // run()'s body, with the team's mutex held.
+  template <class F>
+  void run_locked(index_t n, F& f, int threads) {
     if (threads != size_) resize(threads);
     chunk_ = [](void* ctx, index_t begin, index_t end) {
       F& body = *static_cast<F*>(ctx);
@@ -112,14 +157,9 @@ class Team {
       while (d.epoch.load(std::memory_order_acquire) != epoch) cpu_relax();
     if (!even_) balance(busy);
     if (error_) std::rethrow_exception(error_);
-    return true;
   }
 
-  /// Thread t's share of the next loop, out of kShareUnit (for tests and benchmarks; not while
-  /// a loop runs).
-  [[nodiscard]] std::uint32_t share(int t) const {
-    return t < 0 || t >= size_ ? 0u : cut_[std::size_t(t) + 1] - cut_[std::size_t(t)];
-  }
+ public:
 
   /// Sets the split (for tests and benchmarks; not while a loop runs): thread t runs
   /// [n cut[t] / kShareUnit, n cut[t + 1] / kShareUnit) of the next loops, until the next
@@ -281,6 +321,7 @@ class Team {
   }
 
   std::mutex busy_;
+  ThreadGovernor governor_;
   // The split: thread t runs [n cut_[t] / kShareUnit, n cut_[t + 1] / kShareUnit) of a loop.
   std::vector<std::uint32_t> cut_{0u, kShareUnit};
   std::vector<double> busy_sum_;  // each thread's busy time in the current window

@@ -12,8 +12,8 @@ set grid
 set yrange [1e4:3e6]
 set xrange [500:2e6]
 dat = "docs/performance/step_throughput.dat"
-# Solid: wall clock (best of the runs). Dotted: one thread per second of CPU time (the
-# runs of session 8 were made on an otherwise idle VM whose speed drifts by up to 40 %).
+# Solid: wall clock (best of the runs). Dotted: one thread per second of CPU time (the two
+# differ when another process takes the core during a case).
 plot dat index 0 using 2:4 with linespoints lw 2 pt 7 lc 1 title "2-D (velocity Verlet), 1 thread", \
      dat index 1 using 2:4 with linespoints lw 2 pt 5 lc 2 title "2-D (velocity Verlet), 2 threads", \
      dat index 2 using 2:4 with linespoints lw 2 pt 6 lc 3 title "3-D (midpoint), 1 thread", \

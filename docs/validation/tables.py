@@ -63,8 +63,8 @@ def main(dirs):
         cells = [f"{100 * e[t]:.2f} %" if t in e else "" for t in times]
         serr = 100 * (s["settlement_m"] - s["settlement_reference_m"]) / s["settlement_reference_m"]
         rise = f"{s['plate_rise_time_s']:.2f} s" if s["plate_rise_time_s"] >= 0 else "never"
-        # Biot's drained volume (settlement volume less the water's compression): runs since
-        # session 4 write it; older runs leave the cell empty.
+        # Biot's drained volume (settlement volume less the water's compression); a summary
+        # without outflow_reference_m2 leaves the cell empty.
         biot = f"{s['outflow_m2'] / s['outflow_reference_m2']:.4f}" if "outflow_reference_m2" in s else ""
         print(f"| {os.path.basename(d.rstrip('/'))} | {dd:g} | {cf:g} | " + " | ".join(cells) +
               f" | {100 * late:.2f} % | {serr:+.2f} % | {s['outflow_m2'] / s['pore_volume_change_m2']:.4f} | {biot} | {rise} | {s['wall_s']:.1f} |")

@@ -375,7 +375,7 @@ void register_dim() {
 // The cost of starting and joining one parallel loop: 1 000 iterations of a multiply-add
 // (about 0.3 µs of work on one thread), through parallel_for (the thread team) and through
 // an OpenMP region with the same static split. The difference per iteration of the benchmark
-// is what each of a step's ~35 loops pays on top of its work.
+// is what each of a step's ~40 loops pays on top of its work.
 void BM_loop_start_join(benchmark::State& state, bool openmp_region, int threads) {
   sphmix::set_threads(threads);
   std::vector<double> a(1000, 1.0), b(1000, 2.0);

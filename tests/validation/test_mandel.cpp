@@ -1,14 +1,15 @@
-// Mandel's problem, short version (issue 6; scenario/mandel.hpp, reference verification/mandel.hpp):
+// Mandel's problem, short version (scenario/mandel.hpp, reference verification/mandel.hpp):
 // the quarter strip a = 5 m, b = 0.5 m at Δd = 0.25 m, k = 2e-3 m/s, 15 kPa applied by the default
 // smooth 0.75 s ramp (≈ 5 lateral ringing periods 4a/c_u) through the impermeable frictionless servo
 // plate, drained free side. Full run: `verification mandel` (Δd = 0.125 m, 6 s). What it meets and
 // what it does not (docs/validation.md):
 //  - the Mandel–Cryer signature (the centre rises after the ramp while the half-width falls) and
 //    the decay rate follow the series;
-//  - the issue's bound, within 5 % of p₀ over the history, from the ramp end and from t = 0: met
-//    since the skeleton's artificial stress exerts no force on an undisturbed lattice (the
-//    lattice-free form of terms::SoilArtificialStress); with the paper's form its truncated sum
-//    pulled the free drained side outwards and the centre was 5.4 % of p₀ off (≈ 0.6–0.8 % now).
+//  - the bound, within 5 % of p₀ over the history, from the ramp end and from t = 0: met with
+//    the skeleton's artificial stress in the form that exerts no force on an undisturbed
+//    lattice (the lattice-free form of terms::SoilArtificialStress, ≈ 0.6–0.8 % of p₀); with
+//    the paper's form its truncated sum pulls the free drained side outwards and the centre is
+//    5.4 % of p₀ off.
 #include <sphmix/scenario/mandel.hpp>
 
 #include <catch2/catch.hpp>

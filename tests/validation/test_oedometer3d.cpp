@@ -1,4 +1,4 @@
-// 3-D oedometer, short version (issue 6): the paper's consolidation case in a narrow 3-D column
+// 3-D oedometer, short version: the paper's consolidation case in a narrow 3-D column
 // (1 m × 1 m, i.e. 2 × 2 particles of Δd = 0.5 m, the full 10 m height) between free-slip ghost
 // walls under the servo-controlled porous Plate<3>: the pore pressure on the column's axis
 // follows 1-D Biot for the K_f used (Duhamel over the measured plate stress) within the 2-D

@@ -1,4 +1,4 @@
-// Darcy seepage and heave, short versions (issue 6; scenario/seepage.hpp, physics.md §4 "Darcy
+// Darcy seepage and heave, short versions (scenario/seepage.hpp, physics.md §4 "Darcy
 // column"). A 1 m column at Δd = 0.05 m under gravity, fed at its base by an InflowBuffer held
 // at p_b = p_hydrostatic(H) + γ_w i H and drained at the water table through a second one (p = 0).
 //  - Head difference, i = 0.5: the flow is steady after ≈ 0.1 s (consolidation time 4H²/(π²c_v)
@@ -7,7 +7,7 @@
 //    the two lattices): the pore-pressure coupling uses cross-phase kernel corrections and a
 //    first-order p̄, exact for a linear pressure at any offset (with the own-phase corrections
 //    it fell to 0.82 k i; docs/validation.md).
-//  - Heave: i swept from 0.9 i_c to 1.15 i_c (0.33 i_c/s); the base effective stress reaches
+//  - Heave: i swept from 0.95 i_c to 1.25 i_c (0.33 i_c/s); the base effective stress reaches
 //    zero within 5 % of i_c = (1 − n)(ρ̃_s − ρ̃_f)/ρ̃_f, and the skeleton then lifts off.
 //  - FALLBACK, a different check (not the head-difference test): a periodic box with a held
 //    skeleton whose water is pushed by the body force g i; Darcy's law gives q = k i exactly.

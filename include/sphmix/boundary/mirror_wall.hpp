@@ -114,7 +114,7 @@ class MirrorWalls {
   // by source, each source's images in subset order), so it is the same for any number of
   // threads. (Serial, and appended copy by copy, the mirroring was 6 % of the caller's time
   // in a two-thread step of the paper case, the other thread idle; docs/performance.md,
-  // "Session 9".)
+  // "Design choices that matter for speed".)
   template <class M, class Set, class Halo, class Extra>
   void mirror(M& m, Set& set, Halo& halo, bool water, Extra&& extra) const {
     const T reach = m.kernel.support_radius();

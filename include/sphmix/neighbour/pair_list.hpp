@@ -28,7 +28,8 @@ class PairList {
   /// a pair in 2-D and 3-D, where keeping x_ij made 40 and 48 (at 10⁶ particles per phase in
   /// 3-D the lists are most of the memory). x_ij is recomputed from the positions instead (see
   /// Neighbour): one more gather of 16 bytes per pair, from an array that sits in cache like
-  /// the other fields of j a loop reads (docs/performance.md, "Session 10").
+  /// the other fields of j a loop reads (docs/performance.md, "Design choices that matter
+  /// for speed").
   struct Pair {
     index_t j;  ///< index in the source set
     T w;        ///< W(|x_ij|)
@@ -78,7 +79,8 @@ class PairList {
   /// until some pair has closed in by more than the skin (Verlet lists).
   /// (Computing each pair of a phase with itself once and copying its reverse with x_ij and
   /// ∇W negated gives the same bits, but measured 2× slower at 10⁵ particles: the copies
-  /// read another row of the list, far away in memory; docs/performance.md.)
+  /// read another row of the list, far away in memory; docs/performance.md, "Measured not
+  /// to pay".)
   template <SmoothingKernel K>
   void refresh(const K& kernel, const std::vector<Vec<Dim, T>>& targets, const std::vector<Vec<Dim, T>>& sources) {
     const index_t n = this->targets();

@@ -7,8 +7,9 @@
 /// Every neighbour loop reads the neighbours' fields by index. When particles that are close
 /// in space are close in memory, those reads hit cache lines the previous targets brought in;
 /// when they are not (particles generated in an arbitrary order, or mixed by a flow), most
-/// neighbours are cache misses: the two-phase step at 10⁵ particles per phase ran 1.8× slower
-/// numbered at random than in lattice order (docs/performance.md, "Session 7"). The cells are
+/// neighbours are cache misses: the two-phase step at 10⁴–10⁵ particles per phase ran 1.4–1.9×
+/// slower numbered at random than in lattice order (docs/performance.md, "Design choices that
+/// matter for speed"). The cells are
 /// those of the neighbour search (edge = the search radius), so a sorted set's rows of cells
 /// are contiguous ranges; a Z (Morton) order of the same cells measured the same within noise.
 

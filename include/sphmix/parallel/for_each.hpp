@@ -106,11 +106,11 @@ T parallel_max(index_t n, T init, F&& f) {
 }
 
 /// Particles per thread below which another thread costs more than it gains. A step runs
-/// some 35 parallel loops. With an OpenMP region per loop (3.7 µs to start and join on this
-/// 2-core machine) two threads ran the paper's 1 600 particles slower than one, and this was
-/// 5000; with the thread team (about 1.5 µs then) two threads run the paper case 1.15–1.4×
-/// faster than one, and the 2 × 512-particle layer 1.07–1.4× (docs/performance.md,
-/// "Session 8"). Below kParallelMin particles per phase the loops run serially anyway.
+/// some 40 parallel loops. With an OpenMP region per loop (3.6–4.1 µs to start and join on
+/// this 2-core machine) two threads ran the paper's 1 600 particles slower than one; with the
+/// thread team two threads run the paper case 1.15–1.4× faster than one, and the
+/// 2 × 512-particle layer 1.07–1.4× (docs/performance.md, "Design choices that matter for
+/// speed"). Below kParallelMin particles per phase the loops run serially anyway.
 inline constexpr index_t kParticlesPerThread = 500;
 
 /// Threads worth using for `particles` particles: one per `per_thread`, at least one, at most

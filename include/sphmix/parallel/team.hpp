@@ -3,14 +3,14 @@
 /// A persistent team of worker threads for parallel_for, cheaper to start and join than an
 /// OpenMP parallel region.
 ///
-/// Why: a two-phase step runs some 35 parallel loops, and at the paper's 800 particles per
+/// Why: a two-phase step runs some 40 parallel loops, and at the paper's 800 particles per
 /// phase each one is only 10–30 µs of work. On this project's 2-core machine, libgomp took
 /// 3.6–3.7 µs to start and join a region (two regions per iteration of a 1000-element loop,
 /// against one region running both loops: 7.3 µs against 5.3 µs), so opening and closing
 /// regions was some 15 % of a two-thread step. Here a start is one store that the spinning
 /// workers see, and a join is one flag per worker that the caller spins on: 1.1–1.2 µs for
-/// both on two threads (bench_core BM_loop_start_join; docs/performance.md, "Session 8", and
-/// "Session 12" for the cache-line layout that brought it down from 1.5–1.6 µs).
+/// both on two threads (bench_core BM_loop_start_join; docs/performance.md, "Design choices
+/// that matter for speed", which also gives the cache-line layout's share of it).
 ///
 /// How: the calling thread publishes the loop (a type-erased chunk function and its range),
 /// bumps an epoch counter and runs the first chunk itself; each worker runs its own
@@ -222,7 +222,7 @@ class Team {
   // kBalanceLoops loops, moves the split (rebalance). On this project's VM the two vCPUs'
   // speeds drift apart by 20–30 % for minutes at a time (the host's load), and with an even
   // split the faster thread waited for the slower one at every join (docs/performance.md,
-  // "Session 11").
+  // "Design choices that matter for speed").
   void balance(Clock::rep caller_busy) {
     if (size_ < 2 || !adaptive_) return;
     busy_sum_[0] += double(caller_busy);
@@ -295,8 +295,8 @@ class Team {
   // sees the new epoch has the loop too, one line transfer. (With the team's size on the line
   // of the balance's loop counter and the split's pointer beside the mutex, both written by
   // the caller at every loop, each start moved two more lines between the cores:
-  // BM_loop_start_join/team/threads:2 took a median 1.60 µs against 1.18 µs now, alternated;
-  // docs/performance.md, "Session 12".)
+  // BM_loop_start_join/team/threads:2 took a median 1.60 µs against 1.18 µs with this
+  // layout, alternated; docs/performance.md, "Design choices that matter for speed".)
   alignas(64) std::atomic<std::uint32_t> epoch_{0};
   bool stop_ = false;
   bool even_ = false;  // this loop runs on the even split (n_ < kEvenBelow)

@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// Mandel's problem with sphmix (issue 6; reference: verification/mandel.hpp). Plane strain, a
+/// Mandel's problem with sphmix (reference: verification/mandel.hpp). Plane strain, a
 /// saturated strip 2a wide and 2b high between rigid, frictionless, impermeable plates that
 /// hold a constant total force (mean stress σ over the width), drained traction-free sides.
 ///

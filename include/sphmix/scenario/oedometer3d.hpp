@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// 3-D oedometer (issue 6): the consolidation case of a ConsolidationScenario built from the
+/// 3-D oedometer: the consolidation case of a ConsolidationScenario built from the
 /// 3-D templates — StandardMixture<3>, GhostBox<3> with free-slip (or no-slip) walls on the
 /// four sides and the base, a servo-controlled porous Plate<3> on top — compared with 1-D Biot
 /// for the fluid stiffness used, superposed (Duhamel) over the measured plate stress, as the

@@ -22,8 +22,8 @@
 /// of i_c, is held until the flow is steady, then rises slowly past i_c; the onset of heave is
 /// the gradient at which the base stops carrying the skeleton and it lifts off.
 ///
-/// SeepageForcing::body_force is a different, clearly separate check (the fallback of the
-/// issue): a column periodic in y with no head difference, whose water is driven by a uniform
+/// SeepageForcing::body_force is a different, clearly separate check (a fallback to the
+/// head-difference test): a column periodic in y with no head difference, whose water is driven by a uniform
 /// body force γ_w i/ρ̃_f per unit mass (no gravity), with the skeleton held. Darcy's law then
 /// gives q = k i exactly and tests the drag alone, not the inflow boundary.
 

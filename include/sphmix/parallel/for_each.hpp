@@ -25,7 +25,7 @@ namespace sphmix {
 /// Loops with fewer iterations than this run on the calling thread: starting and joining a
 /// loop on two threads costs about 1.2 µs with the team (3.6 µs with OpenMP regions),
 /// more than a couple of hundred particles' neighbour sums gain from a second thread
-/// (docs/performance.md, "The full two-phase step").
+/// (docs/performance.md, "Design choices that matter for speed").
 inline constexpr index_t kParallelMin = 256;
 /// The same for loops that do only a few operations per particle (copies, kicks, drifts).
 inline constexpr index_t kParallelMinCheap = 16384;

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The main command (README): installs what is missing (scripts/setup.sh; needs root or sudo),
-# builds the `release` preset and runs the main job. Extra arguments go to the job.
+# configures the `release` preset, builds only the main job's target (the tests, benchmarks and
+# header checks are the test command's: scripts/test.sh) and runs the main job. Extra arguments
+# go to the job.
 #
 # The job is main_job below, the one place to change: the consolidation example with its
 # built-in default scenario (the paper's case, 10 s simulated), leaving profiles.csv,
@@ -26,9 +28,9 @@ step() { printf '\n=== run.sh: %s ===\n' "$*"; }
 step "setup (scripts/setup.sh)"
 bash scripts/setup.sh
 
-step "configure and build (release preset)"
+step "configure (release preset) and build the example's target"
 cmake --preset release
-cmake --build --preset release
+cmake --build "${build_dir}" --target consolidation
 
 step "main job"
 main_job "$@"

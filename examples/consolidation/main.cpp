@@ -13,12 +13,14 @@
 // output.checkpoint_interval or --checkpoint-interval simulated seconds, and on a signal) hold
 // the whole state of the run, so that a restarted run writes bit for bit the files an
 // uninterrupted one does.
+#include <sphmix/analysis/energy.hpp>
 #include <sphmix/analysis/probes.hpp>
 #include <sphmix/io/checkpoint.hpp>
 #include <sphmix/io/csv.hpp>
 #include <sphmix/io/vtu.hpp>
 #include <sphmix/scenario/consolidation_setup.hpp>
 #include <sphmix/step/health.hpp>
+#include <sphmix/step/watch.hpp>
 #include <sphmix/verification/biot1d.hpp>
 
 #include <CLI/CLI.hpp>
@@ -116,6 +118,8 @@ struct LoopState {
   std::vector<double> worst_by_time;  // (t, worst) pairs, flattened
   std::uint64_t vtu_count = 0;
   double wall = 0;  // wall-clock seconds of earlier runs of this simulation (before a restart)
+  RunWatch::State watch;  // what the run watch has seen (step/watch.hpp)
+  double initial_energy = 0;
 };
 
 // Wall-clock seconds since the first call.
@@ -290,7 +294,7 @@ int run(const Options& opt) {
                      {"time_s", "depth_m", "p_excess_pa", "p_reference_pa", "p_terzaghi_pa", "plate_stress_pa"});
   CsvWriter history(out / "history.csv", {"time_s", "plate_stress_pa", "settlement_m", "outflow_m2", "dt_s",
                                           "target_stress_pa", "settlement_reference_m", "pore_volume_change_m2",
-                                          "outflow_reference_m2"});
+                                          "outflow_reference_m2", "stored_energy_gain_j_per_m"});
   PvdSeries pvd(out / "consolidation.pvd");
   // Reference quantities of the initial state (recomputed identically on a restart).
   double water_mass0 = 0;
@@ -341,6 +345,13 @@ int run(const Options& opt) {
     w.put_array("loop.worst_by_time", ls.worst_by_time);
     w.put("loop.vtu_count", ls.vtu_count);
     w.put("loop.wall", ls.wall + wall_seconds());
+    w.put("watch.risen", std::uint64_t(ls.watch.risen ? 1 : 0));
+    w.put("watch.departed_since", ls.watch.departed_since);
+    w.put("watch.rise_energy", ls.watch.rise_energy);
+    w.put("watch.work", ls.watch.work);
+    w.put("watch.last_target", ls.watch.last_target);
+    w.put("watch.last_settlement", ls.watch.last_settlement);
+    w.put("watch.initial_energy", ls.initial_energy);
     w.write(path);
   };
   auto read_checkpoint = [&](const fs::path& path) {
@@ -382,6 +393,13 @@ int run(const Options& opt) {
     st.worst_by_time = r.get_array<double>("loop.worst_by_time");
     st.vtu_count = r.get<std::uint64_t>("loop.vtu_count");
     st.wall = r.get<double>("loop.wall");
+    st.watch.risen = r.get<std::uint64_t>("watch.risen") != 0;
+    st.watch.departed_since = r.get<double>("watch.departed_since");
+    st.watch.rise_energy = r.get<double>("watch.rise_energy");
+    st.watch.work = r.get<double>("watch.work");
+    st.watch.last_target = r.get<double>("watch.last_target");
+    st.watch.last_settlement = r.get<double>("watch.last_settlement");
+    st.initial_energy = r.get<double>("watch.initial_energy");
     if (st.next_profile > s.output.profile_times.size() || st.worst_by_time.size() % 2 != 0) {
       r.fail("section 'loop.next_profile' or 'loop.worst_by_time' does not fit the scenario's profile times");
     }
@@ -485,6 +503,23 @@ int run(const Options& opt) {
   health.margin = m.kernel.support_radius();
   health.initial_dt = dt;
   health.min_dt_fraction = 0.5;
+  // Slow failures (step/watch.hpp): once the plate has reached its target, a departure of more
+  // than a quarter of the load held for five undrained wave transits (the servo answers within
+  // one or two), a heave of more than half the undrained settlement under the load (the
+  // loading transient's ringing stays above zero), or stored energy growing beyond the load's
+  // work by a quarter of |work| + the load's undrained work (drag and artificial viscosity only
+  // take energy out).
+  const double undrained_settlement =
+      s.load.stress * s.geometry.height / (s.constrained_modulus() + kf / s.soil.porosity);
+  WatchCriteria watch_criteria;
+  watch_criteria.hold_time = 5.0 * s.geometry.height / undrained_wave_speed(s);
+  watch_criteria.heave_tolerance = 0.5 * undrained_settlement;
+  watch_criteria.area = s.geometry.width;
+  watch_criteria.energy_scale = s.load.stress * s.geometry.width * undrained_settlement;
+  RunWatch watch(watch_criteria);
+  double energy_gain = 0;  // stored energy less the initial state's, at the last history row
+  // The initial state's pressures are those it was built with (a restart reads the energy).
+  if (opt.restart.empty()) ls.initial_energy = mixture_energy(m).total();
   // The last state that passed the check (the one before the current step), so that what a
   // blow-up writes is really healthy. Copies of the owned particles and the plate; the pair
   // lists and velocity Verlet's cached rates are not kept (a restart from it searches and
@@ -571,10 +606,24 @@ int run(const Options& opt) {
     const bool within = std::abs(plate.measured_stress() - target) <= 0.01 * s.load.stress;
     if (!within) ls.rise_time = -1;
     if (within && ls.rise_time < 0) ls.rise_time = m.time;
+    {
+      // The energy pass at history rows only: one more pass over the particles.
+      const bool row = m.time >= ls.next_history - eps;
+      if (row) energy_gain = mixture_energy(m).total() - ls.initial_energy;
+      watch.set_state(ls.watch);
+      const auto problem =
+          watch.check(m.time, plate.measured_stress(), target, s.load.stress, settlement(),
+                      row ? std::optional<double>(energy_gain + ls.initial_energy) : std::nullopt);
+      ls.watch = watch.state();
+      if (problem) {
+        history.write();
+        return fail_with_last_good("run went wrong " + *problem);
+      }
+    }
     if (m.time >= ls.next_history - eps) {
       const auto ref = biot.response(load, m.time, biot_cache);
       history.add_row({m.time, plate.measured_stress(), settlement(), outflow(), h, target, ref.settlement,
-                       pore_volume0 - pore_volume(), s.geometry.width * ref.drained_volume});
+                       pore_volume0 - pore_volume(), s.geometry.width * ref.drained_volume, energy_gain});
       ls.next_history += s.output.history_interval;
     }
     if (ls.next_profile < s.output.profile_times.size() && m.time >= s.output.profile_times[ls.next_profile] - eps) {

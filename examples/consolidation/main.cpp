@@ -18,6 +18,7 @@
 #include <sphmix/io/csv.hpp>
 #include <sphmix/io/vtu.hpp>
 #include <sphmix/scenario/consolidation_setup.hpp>
+#include <sphmix/setup/geostatic.hpp>
 #include <sphmix/step/health.hpp>
 #include <sphmix/verification/biot1d.hpp>
 
@@ -128,16 +129,21 @@ std::string time_tag(double t) {
   return buf;
 }
 
-// Excess pore pressure: the pressure above hydrostatic (zero when gravity is off).
-double hydrostatic(const ConsolidationScenario& s, double y) {
-  return s.water.density * s.numerics.gravity * (s.geometry.height - y);
+// Excess pore pressure: the pressure above the hydrostatic one of the geostatic rest state the
+// layer starts from (setup/geostatic.hpp, Tait water), below the water table at the drained
+// plate, the layer's top less the settlement; zero when gravity is off.
+double hydrostatic(const ConsolidationScenario& s, double water_table, double y) {
+  return tait_hydrostatic_pressure(TaitWater<double>(s.water.density, s.water.sound_speed), s.numerics.gravity,
+                                   water_table - y);
 }
 
-void write_field_csv(const fs::path& path, const ConsolidationMixture& m, const ConsolidationScenario& s) {
+void write_field_csv(const fs::path& path, const ConsolidationMixture& m, const ConsolidationScenario& s,
+                     double water_table) {
   CsvWriter csv(path, {"x_m", "y_m", "p_excess_pa"});
   const auto& x = m.water.get<field::Position>();
   const auto& p = m.water.get<field::Pressure>();
-  for (index_t a = 0; a < m.water.owned_size(); ++a) csv.add_row({x[a][0], x[a][1], p[a] - hydrostatic(s, x[a][1])});
+  for (index_t a = 0; a < m.water.owned_size(); ++a)
+    csv.add_row({x[a][0], x[a][1], p[a] - hydrostatic(s, water_table, x[a][1])});
   csv.write();
 }
 
@@ -269,6 +275,7 @@ int run(const Options& opt) {
   auto outflow = [&] { return (water_mass0 - plate.water_mass_inside(m)) / s.water.density; };
   // Settlement of the layer's top: the plate's travel after closing the initial gap.
   auto settlement = [&] { return plate.displacement() - s.load.plate_gap; };
+  auto water_table = [&] { return s.geometry.height - settlement(); };
 
   // ---- checkpoints -----------------------------------------------------------------------
   LoopState ls;
@@ -396,7 +403,7 @@ int run(const Options& opt) {
     const std::vector<double> tz = terzaghi.p_profile(load, depths, t);
     double worst = 0;
     for (index_t k = 0; k < ndepth; ++k) {
-      const double pe = p[k] - hydrostatic(s, probes[k][1]);
+      const double pe = p[k] - hydrostatic(s, water_table(), probes[k][1]);
       profiles.add_row({t, depths[k], pe, ref[k], tz[k], plate.measured_stress()});
       worst = std::max(worst, std::abs(pe - ref[k]) / s.load.stress);
     }
@@ -406,12 +413,12 @@ int run(const Options& opt) {
       ls.worst_late = worst;
       ls.worst_late_time = t;
     }
-    write_field_csv(out / ("field_" + time_tag(t) + ".csv"), m, s);
+    write_field_csv(out / ("field_" + time_tag(t) + ".csv"), m, s, water_table());
   };
   auto write_water_vtu = [&](const fs::path& path) {
     std::vector<double> pe(m.water.owned_size());
     for (index_t a = 0; a < m.water.owned_size(); ++a)
-      pe[a] = m.water.get<field::Pressure>(a) - hydrostatic(s, m.water.get<field::Position>(a)[1]);
+      pe[a] = m.water.get<field::Pressure>(a) - hydrostatic(s, water_table(), m.water.get<field::Position>(a)[1]);
     write_vtu(path, m.water, {{"excess_pore_pressure", pe}});
   };
   auto write_snapshot = [&](double t) {

@@ -7,6 +7,7 @@
 
 #include <sphmix/scenario/consolidation.hpp>
 #include <sphmix/scenario/lattice.hpp>
+#include <sphmix/setup/geostatic.hpp>
 #include <sphmix/step/assemblies.hpp>
 
 #include <cmath>
@@ -47,10 +48,22 @@ StandardMixture<Dim> make_saturated_box(const ConsolidationScenario& s, const Ve
   return m;
 }
 
-/// Particles and materials: a saturated layer of superimposed soil and water, at rest,
-/// stress-free, without gravity unless the scenario asks for it.
+/// Particles and materials: a saturated layer of superimposed soil and water, at rest, without
+/// gravity unless the scenario asks for it. Without gravity the layer is stress-free at p = 0;
+/// with gravity it is in its geostatic rest state (setup/geostatic.hpp: hydrostatic Tait pore
+/// pressure below the water table at the layer's top, σ′_v carrying the buoyant weight,
+/// σ′_h = K₀σ′_v), so that only the load makes it consolidate: started stress-free it would
+/// settle under its own weight (γ′H²/(2M), 2.2 times the 15 kPa load's σH/M for the paper's layer).
 inline ConsolidationMixture make_consolidation_mixture(const ConsolidationScenario& s) {
-  return make_saturated_box<2>(s, Vec<2, double>::Zero(), Vec<2, double>(s.geometry.width, s.geometry.height));
+  ConsolidationMixture m =
+      make_saturated_box<2>(s, Vec<2, double>::Zero(), Vec<2, double>(s.geometry.width, s.geometry.height));
+  if (s.numerics.gravity > 0) {
+    GeostaticLayer layer;
+    layer.surface = s.geometry.height;
+    layer.water_table = s.geometry.height;
+    set_geostatic_state(m, layer);
+  }
+  return m;
 }
 
 /// Undrained (coupled) wave speed c_u = √((M + K_f/n)/(ρ_s + ρ_f)) of the initial state.

@@ -13,6 +13,7 @@
 #include <sphmix/scenario/consolidation.hpp>
 #include <sphmix/scenario/consolidation_setup.hpp>
 #include <sphmix/scenario/lattice.hpp>
+#include <sphmix/setup/geostatic.hpp>
 #include <sphmix/step/assemblies.hpp>
 
 #include <algorithm>
@@ -79,54 +80,22 @@ inline MixtureConstants mixture_constants(const ConsolidationScenario& s, double
 }
 
 /// Sets the hydrostatic and geostatic rest state of a saturated layer whose top (soil surface
-/// and water table) is at height `top`: water with the Tait equation on its intrinsic density
-/// is at rest when dp/dz = ρ̃(p) g (z the depth), p(z) = B[(1 + 6 ρ̃₀ g z/(7B))^{7/6} − 1]
-/// (B = ρ̃₀ c_f²/7), ≈ γ_w z; the skeleton carries the rest of the weight,
-/// σ′_v = −(1 − n)(ρ̃_s g z − p(z)) ≈ −γ′ z, and σ′_h = K₀ σ′_v in every horizontal direction
-/// (in plane strain σ′_zz is horizontal too). Uses the mixture's gravity.
-///
-/// The water particles stay on their lattice, so their masses are scaled with the density
-/// (m = ρ_f V with V the lattice volume they had): the volumes m/ρ_f then still tile the
-/// space. Raising the density alone (masses of the uncompressed water) leaves volumes that
-/// shrink with depth by ρ̃₀/ρ̃(p) (1 % at 10 m for c_f = 97.5 m/s) on a lattice that does not:
-/// the SPH pressure gradient then returns ρ̃₀ g instead of ρ̃(p) g, and the coupling's ½(L_i + L_a)
-/// V_a is short by half that, a net downward force on the water of ≈ p ∇ρ̃/ρ̃ (100 N/m³ at 10 m
-/// depth, 3 % of its weight) that drove a steady downward seepage and a growing pressure drift.
+/// and water table) is at height `top`, with σ′_h = k0 σ′_v: set_geostatic_state(m, layer) of
+/// setup/geostatic.hpp, which has the formulas and the reasons.
 template <class M>
 void set_geostatic_state(M& m, double top, double k0) {
-  constexpr int D = M::dim;
-  const double g = -m.params.gravity[D - 1];
-  const double rho_f0 = m.water_eos.reference_density();
-  const double b = m.water_eos.bulk_modulus() / 7.0;
-  auto p_of = [&](double z) { return b * (std::pow(1 + 6 * rho_f0 * g * z / (7 * b), 7.0 / 6.0) - 1); };
-  const double rho_grain = m.params.soil_grain_density;
-  for (index_t i = 0; i < m.soil.owned_size(); ++i) {
-    const double z = top - m.soil.template get<field::Position>(i)[D - 1];
-    const double n = m.soil.template get<field::Porosity>(i);
-    const double sv = -(1 - n) * (rho_grain * g * z - p_of(z));
-    Mat3<double> s = Mat3<double>::Identity() * (k0 * sv);
-    s(D - 1, D - 1) = sv;
-    m.soil.template get<field::EffectiveStress>(i) = s;
-  }
-  for (index_t a = 0; a < m.water.owned_size(); ++a) {
-    const double z = top - m.water.template get<field::Position>(a)[D - 1];
-    const double n = m.water.template get<field::Porosity>(a);
-    auto& rho = m.water.template get<field::Density>(a);
-    const double volume = m.water.template get<field::Mass>(a) / rho;
-    rho = n * m.water_eos.density(p_of(z));
-    m.water.template get<field::Mass>(a) = rho * volume;
-    m.water.template get<field::Pressure>(a) = p_of(z);
-  }
+  GeostaticLayer layer;
+  layer.surface = top;
+  layer.water_table = top;
+  layer.k0 = k0;
+  set_geostatic_state(m, layer);
 }
 
-/// Hydrostatic pressure of Tait water at depth z below the water table: the rest profile
-/// set_geostatic_state uses.
+/// Hydrostatic pressure of Tait water at depth z below the water table under the mixture's
+/// gravity: the rest profile set_geostatic_state uses (0 above the table).
 template <class M>
 double hydrostatic_pressure(const M& m, double z) {
-  const double g = -m.params.gravity[M::dim - 1];
-  const double rho_f0 = m.water_eos.reference_density();
-  const double b = m.water_eos.bulk_modulus() / 7.0;
-  return b * (std::pow(1 + 6 * rho_f0 * g * z / (7 * b), 7.0 / 6.0) - 1);
+  return tait_hydrostatic_pressure(TaitWater<double>(m.water_eos), -double(m.params.gravity[M::dim - 1]), z);
 }
 
 namespace terms {

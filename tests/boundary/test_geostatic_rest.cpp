@@ -12,6 +12,8 @@
 // K₀ = ν/(1 − ν) (no lateral strain).
 #include "common.hpp"
 
+#include <sphmix/setup/geostatic.hpp>
+
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -88,33 +90,21 @@ void check_rest(const char* label, const Column& col) {
   V hi = V::Constant(width);
   hi[1] = height;
   auto m = make_block<Dim>(mat, dd, V::Zero(), hi, true, gravity);
-  const TaitWater<> eos(kRhoF, mat.sound_speed);
   const double b_tait = kRhoF * mat.sound_speed * mat.sound_speed / 7;
   auto p_tait = [&](double z) { return b_tait * (std::pow(1 + 6 * kRhoF * kG * z / (7 * b_tait), 7.0 / 6.0) - 1); };
   const double gamma_w = kRhoF * kG;
   const double gamma_p = (1 - kN0) * (kRhoS - kRhoF) * kG;
   const double nu = mat.poisson();
   const double k0 = nu / (1 - nu);
-  // Initial rest state.
-  for (index_t i = 0; i < m.soil.owned_size(); ++i) {
-    const double z = height - m.soil.template get<field::Position>(i)[1];
-    const double sv = -(1 - kN0) * (kRhoS * kG * z - p_tait(z));
-    Mat3<double> s = Mat3<double>::Zero();
-    s(0, 0) = s(2, 2) = k0 * sv;
-    s(1, 1) = sv;
-    m.soil.template get<field::EffectiveStress>(i) = s;
-  }
-  // Masses scale with the density, so that the volumes m/ρ still tile the lattice (see
-  // set_geostatic_state in scenario/verification_setup.hpp: with uncompressed masses the
-  // pressure gradient returns ρ̃₀ g instead of ρ̃ g, 1 % short at 10 m depth).
-  for (index_t a = 0; a < m.water.owned_size(); ++a) {
-    const double z = height - m.water.template get<field::Position>(a)[1];
-    auto& rho = m.water.template get<field::Density>(a);
-    const double volume = m.water.template get<field::Mass>(a) / rho;
-    rho = kN0 * eos.density(p_tait(z));
-    m.water.template get<field::Mass>(a) = rho * volume;
-    m.water.template get<field::Pressure>(a) = p_tait(z);
-  }
+  // Initial rest state: the library's (setup/geostatic.hpp), water table at the top, the
+  // heights along −g (y here, in 3-D too). Its water masses scale with the density, so that
+  // the volumes m/ρ still tile the lattice (with uncompressed masses the pressure gradient
+  // returns ρ̃₀ g instead of ρ̃ g, 1 % short at 10 m depth).
+  GeostaticLayer layer;
+  layer.surface = height;
+  layer.water_table = height;
+  layer.k0 = k0;
+  set_geostatic_state(m, layer);
   if (col.seed > 0) {
     // The deepest water particle nearest the middle of the column.
     V target = V::Constant(0.5 * width);

@@ -135,6 +135,32 @@ TEST_CASE("the geostatic state: hydrostatic Tait pore pressure, buoyant effectiv
     for (index_t a = 0; a < m.water.owned_size(); ++a) CHECK(m.water.get<field::Mass>(a) == Approx(mass[a]));
   }
 
+  SECTION("gravity along any direction: heights and σ′_v along −g, K₀σ′_v across") {
+    ConsolidationMixture m = make_saturated_box<2>(s, Vec<2, double>::Zero(), Vec<2, double>(s.geometry.width, h));
+    const Vec<2, double> up = Vec<2, double>(1.0, 2.0).normalized();
+    m.params.gravity = -g * up;
+    GeostaticLayer layer;
+    layer.surface = up.dot(Vec<2, double>(s.geometry.width, h));  // the highest corner
+    layer.water_table = layer.surface;
+    set_geostatic_state(m, layer);
+    Vec<3, double> u3 = Vec<3, double>::Zero(), t3 = Vec<3, double>::Zero();
+    u3.head<2>() = up;
+    t3.head<2>() = Vec<2, double>(-up[1], up[0]);
+    double err = 0;
+    for (index_t i = 0; i < m.soil.owned_size(); ++i) {
+      const double d = layer.surface - up.dot(m.soil.get<field::Position>(i));
+      const double sv = -(1 - n) * (s.soil.grain_density * g * d - integrated_hydrostatic(eos, g, d));
+      const Mat3<double>& sg = m.soil.get<field::EffectiveStress>(i);
+      const Vec<3, double> su = sg * u3;
+      err = std::max({err, (su - sv * u3).norm(), std::abs(t3.dot(sg * t3) - k0 * sv), std::abs(sg(2, 2) - k0 * sv)});
+    }
+    for (index_t a = 0; a < m.water.owned_size(); ++a) {
+      const double d = layer.surface - up.dot(m.water.get<field::Position>(a));
+      err = std::max(err, std::abs(m.water.get<field::Pressure>(a) - integrated_hydrostatic(eos, g, d)));
+    }
+    CHECK(err <= 1e-6 * gamma_w * h);
+  }
+
   SECTION("refused: a water table below the surface") {
     GeostaticLayer layer;
     layer.surface = h;

@@ -95,7 +95,7 @@ void set_geostatic_state(M& m, double top, double k0) {
 /// gravity: the rest profile set_geostatic_state uses (0 above the table).
 template <class M>
 double hydrostatic_pressure(const M& m, double z) {
-  return tait_hydrostatic_pressure(TaitWater<double>(m.water_eos), -double(m.params.gravity[M::dim - 1]), z);
+  return tait_hydrostatic_pressure(TaitWater<double>(m.water_eos), double(m.params.gravity.norm()), z);
 }
 
 namespace terms {

@@ -6,8 +6,9 @@
 /// model hold it. A layer started stress-free under gravity instead consolidates under its own
 /// weight, and that settlement and excess pressure swamp any applied load's response.
 ///
-/// Heights are along the last axis (y in 2-D, z in 3-D), gravity points along −e_{Dim−1}.
-/// Signs as in physics/fields.hpp: σ′ tension positive, p compression positive.
+/// Heights are measured upwards, against gravity (along −g/|g|; along the last axis, y in 2-D
+/// and z in 3-D, when there is no gravity). Signs as in physics/fields.hpp: σ′ tension
+/// positive, p compression positive.
 ///
 /// The state, with z = water_table − y the depth below the water table and d = surface − y the
 /// depth below the soil surface:
@@ -18,7 +19,8 @@
 ///  - skeleton: at rest ∂σ′_v/∂y = (1 − n)(ρ̃_s g + ∂p/∂y), zero at the surface, so
 ///    σ′_v = −(1 − n)[ρ̃_s g d − (p(y) − p(surface))] ≈ −γ′ d, γ′ = (1 − n)(ρ̃_s − ρ̃_f) g
 ///    (for a uniform porosity n, the particle's own); every horizontal normal stress is
-///    K₀ σ′_v, K₀ = ν/(1 − ν) (no lateral strain; in plane strain σ′_zz is horizontal too).
+///    K₀ σ′_v, K₀ = ν/(1 − ν) (no lateral strain; in plane strain σ′_zz is horizontal too):
+///    σ′ = K₀σ′_v I + (1 − K₀)σ′_v ûûᵀ, û the upward unit vector.
 ///
 /// What a top boundary carries: the layer's weight rests on the base (its ghost walls), not on
 /// the top. A drained plate on the surface of a layer in this state measures no stress (its
@@ -81,12 +83,19 @@ class GeostaticProfile {
     if (!(d > T(0))) return T(0);
     return -(T(1) - n) * (grain_density_ * g_ * d - (pressure(y) - pressure(T(layer_.surface))));
   }
-  /// The effective stress tensor at height y in soil of porosity n: σ′_v along `vertical`
-  /// (the last axis of the model), K₀σ′_v along the other two.
-  [[nodiscard]] Mat3<T> effective_stress(T y, T n, int vertical) const {
+  /// The effective stress tensor at height y in soil of porosity n, `up` the upward unit
+  /// vector (3 components; the model's axes): K₀σ′_v I + (1 − K₀)σ′_v ûûᵀ.
+  [[nodiscard]] Mat3<T> effective_stress(T y, T n, const Vec<3, T>& up) const {
     const T sv = vertical_effective_stress(y, n);
     Mat3<T> s = Mat3<T>::Identity() * (k0_ * sv);
-    s(vertical, vertical) = sv;
+    int axis = -1;  // the axis `up` lies along, if it does: σ′_v set exactly there
+    for (int d = 0; d < 3; ++d)
+      if (up[d] != T(0)) axis = (axis == -1 && std::abs(up[d]) == T(1)) ? d : -2;
+    if (axis >= 0) {
+      s(axis, axis) = sv;
+    } else {
+      s += (sv - k0_ * sv) * (up * up.transpose());
+    }
     return s;
   }
   [[nodiscard]] T k0() const { return k0_; }
@@ -104,7 +113,8 @@ class GeostaticProfile {
 
 /// Puts the owned particles of a soil and a water set (lattices of the layer) into the state of
 /// `profile`, at rest (zero velocities): soil effective stress; water pressure, apparent density
-/// ρ_f = n ρ̃(p) from each water particle's porosity (1 where there is no soil) and mass.
+/// ρ_f = n ρ̃(p) from each water particle's porosity (1 where there is no soil) and mass. A
+/// particle's height is up·x, `up` the upward unit vector (against gravity).
 ///
 /// The particles stay where they are, so the water masses scale with the density (m = ρ_f V,
 /// V = m/ρ_f as before): the volumes m/ρ_f then still tile the space. Raising the density
@@ -116,16 +126,18 @@ class GeostaticProfile {
 /// they are: the grains are incompressible and the lattice is the configuration the stress
 /// belongs to (the rate law is incremental).
 template <int Dim, class SoilSet, class WaterSet, Scalar T>
-void set_geostatic_state(SoilSet& soil, WaterSet& water, const GeostaticProfile<T>& profile) {
-  constexpr int up = Dim - 1;
+void set_geostatic_state(SoilSet& soil, WaterSet& water, const GeostaticProfile<T>& profile,
+                         const Vec<Dim, T>& up = Vec<Dim, T>::Unit(Dim - 1)) {
+  Vec<3, T> up3 = Vec<3, T>::Zero();
+  up3.template head<Dim>() = up;
   for (index_t i = 0; i < soil.owned_size(); ++i) {
-    const T y = soil.template get<field::Position>(i)[up];
+    const T y = up.dot(soil.template get<field::Position>(i));
     soil.template get<field::EffectiveStress>(i) =
-        profile.effective_stress(y, T(soil.template get<field::Porosity>(i)), up);
+        profile.effective_stress(y, T(soil.template get<field::Porosity>(i)), up3);
     soil.template get<field::Velocity>(i).setZero();
   }
   for (index_t a = 0; a < water.owned_size(); ++a) {
-    const T y = water.template get<field::Position>(a)[up];
+    const T y = up.dot(water.template get<field::Position>(a));
     auto& rho = water.template get<field::Density>(a);
     const T volume = water.template get<field::Mass>(a) / rho;
     const T p = profile.pressure(y);
@@ -136,8 +148,16 @@ void set_geostatic_state(SoilSet& soil, WaterSet& water, const GeostaticProfile<
   }
 }
 
-/// The geostatic profile of mixture `m`'s materials and gravity (m.params.gravity along
-/// −e_{Dim−1}) for a layer; K₀ = ν/(1 − ν) of the soil law unless the layer sets it.
+/// Upward unit vector of mixture `m`: −g/|g|, or e_{Dim−1} without gravity.
+template <class M>
+Vec<M::dim, typename M::scalar_type> upward(const M& m) {
+  using V = Vec<M::dim, typename M::scalar_type>;
+  const typename M::scalar_type g = m.params.gravity.norm();
+  return g > 0 ? V(-m.params.gravity / g) : V(V::Unit(M::dim - 1));
+}
+
+/// The geostatic profile of mixture `m`'s materials and gravity for a layer (heights along
+/// upward(m)); K₀ = ν/(1 − ν) of the soil law unless the layer sets it.
 template <class M>
 GeostaticProfile<typename M::scalar_type> geostatic_profile(const M& m, const GeostaticLayer& layer) {
   using T = typename M::scalar_type;
@@ -151,14 +171,15 @@ GeostaticProfile<typename M::scalar_type> geostatic_profile(const M& m, const Ge
     }
   }
   const TaitWater<T> water = m.water_eos;  // the closed-form rest profile is Tait's
-  return GeostaticProfile<T>(water, T(m.params.soil_grain_density), -T(m.params.gravity[M::dim - 1]), layer, k0);
+  return GeostaticProfile<T>(water, T(m.params.soil_grain_density), T(m.params.gravity.norm()), layer, k0);
 }
 
 /// Puts mixture `m` (its owned particles) into the geostatic rest state of `layer` under its
-/// own materials and gravity. Without gravity this is the stress-free state at p = 0.
+/// own materials and gravity (heights along upward(m)). Without gravity this is the
+/// stress-free state at p = 0.
 template <class M>
 void set_geostatic_state(M& m, const GeostaticLayer& layer) {
-  set_geostatic_state<M::dim>(m.soil, m.water, geostatic_profile(m, layer));
+  set_geostatic_state<M::dim>(m.soil, m.water, geostatic_profile(m, layer), upward(m));
 }
 
 }  // namespace sphmix

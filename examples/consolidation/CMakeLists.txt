@@ -23,4 +23,21 @@ if(SPHMIX_BUILD_TESTS)
     set_tests_properties(consolidation_${mode} PROPERTIES LABELS "reliability" TIMEOUT 300
                          ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE;OMP_NUM_THREADS=1")
   endforeach()
+  # The parameter sweep's CI subset (scripts/sweep.py --subset ci; docs/validation.md,
+  # "Parameter sweep"): seven cheap cases at spacing H/20 with short end times, one at a time
+  # (about a minute on one core in Release), each judged against Biot's solution by the sweep's
+  # bounds; fails if any case breaks one. Needs Python >= 3.11 (tomllib): without it the test
+  # is reported as skipped.
+  find_package(Python3 3.11 COMPONENTS Interpreter)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME consolidation_sweep
+             COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/sweep.py --subset ci --jobs 1
+                     --binary $<TARGET_FILE:consolidation> --work ${CMAKE_CURRENT_BINARY_DIR}/sweep-ci)
+  else()
+    add_test(NAME consolidation_sweep
+             COMMAND ${CMAKE_COMMAND} -E echo "consolidation_sweep skipped: no Python >= 3.11 interpreter found")
+    set_tests_properties(consolidation_sweep PROPERTIES SKIP_REGULAR_EXPRESSION "consolidation_sweep skipped")
+  endif()
+  set_tests_properties(consolidation_sweep PROPERTIES LABELS "sweep" TIMEOUT 600
+                       ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE;OMP_NUM_THREADS=1")
 endif()

@@ -63,9 +63,9 @@ MARK_END = "<!-- sweep-table:end -->"
 GRAVITY_REF = 9.81  # the example's unit weight of water is density * 9.81 for Biot's c_v
 
 # Design constants (docs/validation.md, "Parameter sweep").
-T_END = 1.0  # end time = T_END * H^2/c_v (U = 93 %) ...
+T_END = 0.5  # end time = T_END * H^2/c_v (U = 76 %) ...
 T_MIN = 1.0  # ... but at least 1 s past the end of a ramp (and 1 s for a step) ...
-STEP_BUDGET = 12000  # ... and at most this many steps at spacing H/20 (H/40 runs keep that end time)
+STEP_BUDGET = 6000  # ... and at most this many steps at spacing H/20
 US_PER_PARTICLE_STEP = 1.1  # one Verlet step costs about this per particle on one core (Release)
 
 # Bounds.
@@ -173,16 +173,21 @@ def design():
         Case("c-light-small-lowk", "corner", k=1e-7, load=1e3, height=2.0),
         Case("c-noslip-gravity-lowk", "corner", k=1e-5, slip="none", gravity=9.81),
     ]
-    # Convergence: the same cases (and end times) at half the spacing.
-    for base in ("paper", "k1e-6", "ramp1.2"):
+    # Convergence: three cases at H/20 and at H/40, to a short end time each (the H/40 runs
+    # cost eight times as much per simulated second).
+    for base, end in CONVERGENCE:
         c = next(c for c in cases if c.name == base)
-        cases.append(Case(base + "-h40", "convergence", div=40, **c.changes))
+        for div in (20, 40):
+            cases.append(Case(f"{base}-{end:g}s-h{div}", "convergence", end=end, div=div, **c.changes))
     return cases
+
+
+CONVERGENCE = [("paper", 2.0), ("k1e-6", 1.0), ("ramp1.2", 2.0)]
 
 
 # The CI subset: cheap cases at spacing H/20 with short end times [s], all expected to meet
 # their bounds once the model is right.
-CI = [("paper", 2.0), ("k1e-6", 1.0), ("kf30", 1.0), ("H2", 0.5), ("ramp1.2", 2.0), ("midpoint", 1.0),
+CI = [("paper", 2.0), ("k1e-6", 1.0), ("kf10", 1.0), ("H2", 0.5), ("ramp1.2", 2.0), ("midpoint", 1.0),
       ("gravity", 1.0)]
 
 

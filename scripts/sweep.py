@@ -325,18 +325,25 @@ def run_case(case, sc, binary, work, reuse, timeout):
         p = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env)
         with _children_lock:
             _children.add(p.pid)
-        timer = threading.Timer(timeout, lambda: os.kill(p.pid, signal.SIGKILL))
-        timer.start()
+        # Polled, so that the child is killed only while it is still ours (not yet reaped);
+        # wait4 gives the child's own CPU time.
+        timed_out = False
         try:
-            _, status, usage = os.wait4(p.pid, 0)
+            while True:
+                pid, status, usage = os.wait4(p.pid, os.WNOHANG)
+                if pid == p.pid:
+                    break
+                if not timed_out and time.monotonic() - t0 > timeout:
+                    os.kill(p.pid, signal.SIGKILL)
+                    timed_out = True
+                time.sleep(0.2)
         finally:
-            timer.cancel()
             with _children_lock:
                 _children.discard(p.pid)
         p.returncode = os.waitstatus_to_exitcode(status)  # reaped here: Popen must not wait again
     rec = dict(name=case.name, rc=p.returncode, wall_s=time.monotonic() - t0,
-               cpu_s=usage.ru_utime + usage.ru_stime, digest=digest, command=cmd,
-               timed_out=time.monotonic() - t0 >= timeout, commit=git_commit())
+               cpu_s=usage.ru_utime + usage.ru_stime, digest=digest, command=cmd, timed_out=timed_out,
+               commit=git_commit())
     with open(record_path, "w") as f:
         json.dump(rec, f)
     return rec
@@ -457,6 +464,9 @@ def evaluate(case, sc, info, rec, work):
             reasons.append(f"outflow {q:.3f}× Biot's (bound 1 ± {OUTFLOW_BOUND:g})")
         if not (r["overshoot"] <= OVERSHOOT_BOUND):
             reasons.append(f"overshoot {100 * r['overshoot']:.2f} % > {100 * OVERSHOOT_BOUND:g} %")
+    if failure:
+        # A run that failed is judged by its failure; of the bounds, only those it has figures for.
+        reasons = [reasons[0]] + [x for x in reasons[1:] if "nan" not in x]
     r["pass"] = not reasons
     r["reasons"] = "; ".join(reasons)
     r.update({k2: info[k2] for k2 in ("kf_ratio", "nu", "c_v", "T_end", "p0_over_load", "particles")})

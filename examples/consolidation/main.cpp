@@ -366,9 +366,14 @@ int run(const Options& opt) {
   std::printf("  K_f = %.4g Pa, M = %.4g Pa, K_f/(n M) = %.3g; Biot: p0 = %.4g Pa, c_v = %.4g m^2/s\n", kf,
               s.constrained_modulus(), s.stiffness_ratio(), biot.loading_efficiency() * s.load.stress,
               biot.consolidation_coefficient());
-  std::printf("  dt = %.4g s (%s), %s integrator, servo gain alpha_cs = %.4g, output in %s\n", dt,
-              limit.binding.c_str(), step.kind() == IntegratorKind::velocity_verlet ? "velocity Verlet" : "midpoint",
-              plate.options().servo_gain, out.string().c_str());
+  std::printf("  dt = %.4g s (%s), %s integrator, output in %s\n", dt, limit.binding.c_str(),
+              step.kind() == IntegratorKind::velocity_verlet ? "velocity Verlet" : "midpoint", out.string().c_str());
+  if (plate.options().servo_impedance > 0) {
+    std::printf("  servo: impedance Z = %.4g Pa s/m, integral time %.4g s, feed-forward stiffness %.4g Pa/m\n",
+                plate.options().servo_impedance, plate.options().servo_integral_time, plate.options().servo_stiffness);
+  } else {
+    std::printf("  servo gain alpha_cs = %.4g (eq. 29)\n", plate.options().servo_gain);
+  }
 
   const index_t ndepth = static_cast<index_t>(std::lround(s.geometry.height / s.output.profile_spacing)) + 1;
   std::vector<double> depths(ndepth);

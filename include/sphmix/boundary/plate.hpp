@@ -25,6 +25,7 @@
 #include <sphmix/boundary/mirror_wall.hpp>
 #include <sphmix/physics/mixture.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -57,7 +58,11 @@ class Plate {
     T friction = T(0);                                    ///< ξ (Coulomb)
     bool porous = false;                                  ///< drained: acts on soil only, water passes and is removed
     bool servo = false;                                   ///< servo-controlled along the normal
-    T servo_gain = T(0.01);                               ///< α_cs
+    T servo_gain = T(0.01);                               ///< α_cs (eq. 29), used when servo_impedance is 0
+    T servo_impedance = T(0);                             ///< Z [Pa s/m]: v = (σ_g − σ_m)/Z instead of eq. 29's gain; 0 = eq. 29
+    T servo_integral_time = T(0);                         ///< T_i [s] of the integral action; 0 = none (eq. 29 as in the paper)
+    T servo_integral_band = T(0.3);                       ///< the integral acts while |σ_g − σ_m| ≤ this × |σ_g|
+    T servo_stiffness = T(0);                             ///< k [Pa/m]: adds the feed-forward dσ_g/dt / k; 0 = none
     std::function<T(T)> target = [](T) { return T(0); };  ///< σ_g(t) [Pa], compressive positive
     Vec<Dim, T> velocity = Vec<Dim, T>::Zero();           ///< prescribed velocity when not servo
   };
@@ -81,20 +86,21 @@ class Plate {
     T stress = T(0);
     T removed_mass = T(0);
     T max_penetration = T(0);
+    T servo_integral = T(0);
     std::vector<PlateRecord<T>> history;
     std::vector<std::pair<index_t, Vec<Dim, T>>> soil_contact, water_contact;  ///< last step's contact Δv/Δt
     std::pair<index_t, index_t> contact_sizes{std::numeric_limits<index_t>::max(), 0};
   };
   [[nodiscard]] State state() const {
-    return {o_.point,      origin_,  reaction_, velocity_,     ghost_force_,   stress_,
-            removed_mass_, max_pen_, history_,  soil_contact_, water_contact_, contact_sizes_};
+    return {o_.point,      origin_,  reaction_, velocity_,     ghost_force_,   stress_,        removed_mass_,
+            max_pen_,      integral_, history_, soil_contact_, water_contact_, contact_sizes_};
   }
   /// state() without the history. The history only grows, so a snapshot taken every step (the
   /// last good state a blow-up falls back to) needs only its length: copying the whole history
   /// each step made the paper case's 11 669 steps quadratic (≈ 0.7 s of memcpy).
   [[nodiscard]] State state_without_history() const {
-    return {o_.point,      origin_,  reaction_, velocity_,     ghost_force_,   stress_,
-            removed_mass_, max_pen_, {},        soil_contact_, water_contact_, contact_sizes_};
+    return {o_.point,      origin_,  reaction_, velocity_,     ghost_force_,   stress_,        removed_mass_,
+            max_pen_,      integral_, {},       soil_contact_, water_contact_, contact_sizes_};
   }
   void set_state(State st) {
     o_.point = st.point;
@@ -105,6 +111,7 @@ class Plate {
     stress_ = st.stress;
     removed_mass_ = st.removed_mass;
     max_pen_ = st.max_penetration;
+    integral_ = st.servo_integral;
     history_ = std::move(st.history);
     soil_contact_ = std::move(st.soil_contact);
     water_contact_ = std::move(st.water_contact);
@@ -198,8 +205,10 @@ class Plate {
 
   template <class M>
   void constrain(M& m, T dt) {
-    // Plate motion over this step: servo velocity from the last measured stress.
-    const Vec<Dim, T> vplate = plate_velocity(m, dt);
+    const T t_mid = m.time + T(0.5) * dt;
+    const T target = o_.target(t_mid);
+    T gain = T(0);
+    const Vec<Dim, T> vplate = o_.servo ? servo_speed(m, dt, target, gain) * o_.normal : o_.velocity;
     o_.point += dt * vplate;
     Vec<Dim, T> force = Vec<Dim, T>::Zero();
     T fn_sum = T(0);
@@ -211,8 +220,13 @@ class Plate {
     velocity_ = vplate;
     reaction_ = -(force + ghost_force_);
     stress_ = (fn_sum + ghost_force_.dot(o_.normal)) / o_.area;
-    history_.push_back(
-        {m.time + T(0.5) * dt, stress_, o_.target(m.time + T(0.5) * dt), displacement(), vplate.dot(o_.normal)});
+    // Integral action only while the plate touches: before it does, the error is the gap
+    // closing, and integrating it would wind the plate up into an overshoot at first contact.
+    const bool touching = !soil_contact_.empty() || !water_contact_.empty();
+    if (o_.servo && o_.servo_integral_time > T(0) && touching &&
+        std::abs(target - stress_) <= o_.servo_integral_band * std::abs(target))
+      integral_ += dt * gain / o_.servo_integral_time * (target - stress_);
+    history_.push_back({t_mid, stress_, target, displacement(), vplate.dot(o_.normal)});
   }
 
   /// The contact force of the last step applied to the velocities an integrator predicts
@@ -265,9 +279,11 @@ class Plate {
   }
 
  private:
+  /// The servo's velocity per unit stress error, K: 1/Z, or eq. 29's α A Δt/(2Σm) with Σm the
+  /// mass within one spacing of the plate (0 when there is none).
   template <class M>
-  Vec<Dim, T> plate_velocity(const M& m, T dt) const {
-    if (!o_.servo) return o_.velocity;
+  T servo_gain_per_stress(const M& m, T dt) const {
+    if (o_.servo_impedance > T(0)) return T(1) / o_.servo_impedance;
     const auto& xs = m.soil.template get<field::Position>();
     const auto& ms = m.soil.template get<field::Mass>();
     T mass = T(0);
@@ -281,9 +297,56 @@ class Plate {
         if ((xw[a] - o_.point).dot(o_.normal) < T(2) * o_.contact_distance) mass += mw[a];
       }
     }
-    if (mass <= T(0)) return Vec<Dim, T>::Zero();
-    const T speed = o_.servo_gain * o_.area * dt / (T(2) * mass) * (o_.target(m.time) - stress_);
-    return speed * o_.normal;
+    if (mass <= T(0)) return T(0);
+    return o_.servo_gain * o_.area * dt / (T(2) * mass);
+  }
+
+  /// The plate's speed s along n over this step, solved together with the stress it produces:
+  /// s = K (σ_g − σ_m(s)) + I. The contact stress of the step is a known function of s: a
+  /// particle whose predicted gap leaves d₀ + G·n = g₀ at s = 0 is pushed with
+  /// (1 − ς) m (g₀ + s Δt)/(c Δt² A) when that is positive. Using last step's σ_m instead (the
+  /// law taken literally) lags the loop by one step, and its loop gain at the step frequency is
+  /// K times the top row's stiffness-per-speed, (1 − ς) ρ_s Δd/(c Δt): 2.7 for the paper case
+  /// with the matched gain, so the plate chattered (the first step's stress was 2.6 times the
+  /// target, the second's 0). Solved together, that gain is 0 and the first step carries
+  /// K Z_row/(1 + K Z_row) of the target. σ_m(s) is increasing and piecewise linear, so the root
+  /// is found exactly by walking the particles' activation speeds in order.
+  template <class M>
+  T servo_speed(const M& m, T dt, T target, T& gain) const {
+    gain = servo_gain_per_stress(m, dt);
+    if (gain <= T(0)) return T(0);
+    const T c = m.drift_weight;
+    const T per_speed = (T(1) - o_.penetration_factor) / (c * dt * o_.area);  // × m: stress per unit speed
+    // Only particles the plate could reach within the step matter: 4 d₀ is two spacings, far
+    // more than any step's travel.
+    const T reach = T(4) * o_.contact_distance;
+    std::vector<std::pair<T, T>> rows;  // (speed at which the particle comes into contact, stress per speed beyond)
+    auto gather = [&](const auto& set, const std::vector<Vec<Dim, T>>& x0, const std::vector<Vec<Dim, T>>& v0) {
+      const auto& v = set.template get<field::Velocity>();
+      const auto& mass = set.template get<field::Mass>();
+      for (index_t i = 0; i < set.owned_size(); ++i) {
+        const Vec<Dim, T> xstar = x0[i] + dt * ((T(1) - c) * v0[i] + c * v[i]);
+        const T gap = (xstar - o_.point).dot(o_.normal);
+        if (gap >= reach) continue;
+        rows.emplace_back((gap - o_.contact_distance) / dt, per_speed * mass[i]);
+      }
+    };
+    gather(m.soil, m.x0_soil, m.v0_soil);
+    if (!o_.porous) gather(m.water, m.x0_water, m.v0_water);
+    std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    // f(s) = s + K Σ_active b_i (s − s_i) − R, R = K (σ_g − σ_ghost) + I, is continuous and
+    // increasing: the root is in the first interval whose linear root lies below the next
+    // activation speed.
+    T rhs = gain * (target - ghost_force_.dot(o_.normal) / o_.area) + integral_;
+    if (o_.servo_stiffness > T(0)) rhs += (o_.target(m.time + dt) - o_.target(m.time)) / (dt * o_.servo_stiffness);
+    T slope = T(0), offset = T(0);  // Σ b_i and Σ b_i s_i over the active particles
+    for (const auto& [si, bi] : rows) {
+      const T root = (rhs + gain * offset) / (T(1) + gain * slope);
+      if (root <= si) return root;
+      slope += bi;
+      offset += bi * si;
+    }
+    return (rhs + gain * offset) / (T(1) + gain * slope);
   }
 
   template <class Set>
@@ -326,6 +389,7 @@ class Plate {
   T stress_ = T(0);
   T removed_mass_ = T(0);
   T max_pen_ = T(0);
+  T integral_ = T(0);  // the servo's integral term, a velocity [m/s]
   std::vector<PlateRecord<T>> history_;
   // Contact accelerations of the last step (particle index, Δv/Δt) and the set sizes they
   // belong to, for constrain_predicted.

@@ -60,17 +60,41 @@ inline double undrained_wave_speed(const ConsolidationScenario& s) {
   return std::sqrt((s.constrained_modulus() + s.water_bulk_modulus() / n) / rho_mix);
 }
 
-/// The servo gain that makes the plate an absorbing boundary for the undrained wave. Eq. 29
-/// moves the plate at v = α A Δt/(2Σm) (σ_g − σ_m): a dashpot of impedance 2Σm/(α A Δt) per
-/// unit area. Matching it to the mixture's ρ_mix c_u, with Σm the top soil layer's mass
-/// ρ_s A Δd, gives α = 2 ρ_s Δd/(Δt ρ_mix c_u): the load then rises within about one wave
-/// transit without ringing. (The paper's α = 0.01 gives a time constant of tens of seconds
-/// for this soil; it can still be set explicitly with load.servo_gain.)
+/// The automatic servo of the top plate, from the layer's undrained stiffness and mass per unit
+/// area, k = M_u/H and m = ρ_mix H (M_u = M + K_f/n, c_u = √(M_u/ρ_mix) = H √(k/m)):
+///  - impedance Z = √(k m) = ρ_mix c_u: the plate moves at (σ_g − σ_m)/Z, a dashpot that
+///    absorbs the undrained wave the load sends down (the continuum's reflection coefficient
+///    (Z − ρ_mix c_u)/(Z + ρ_mix c_u) is 0), so the column is loaded in one round trip 2H/c_u
+///    without ringing. A lumped plate + layer oscillator (k, first-mode mass 4m/π²) is
+///    critically damped by 2√(k · 4m/π²) = (4/π) Z, the same to 27 %;
+///  - integral time T_i = Z/k = H/c_u, one transit: the integral makes the dashpot a Maxwell
+///    element (Z in series with a spring Z/T_i = k), which yields at low frequency, so the slow
+///    consolidation settlement no longer costs a stress deficit Z ds/dt;
+///  - feed-forward stiffness k: the plate follows a ramped target at (dσ_g/dt)/k, the
+///    quasi-static undrained rate, instead of lagging by Z (dσ_g/dt)/k = (dσ_g/dt) H/c_u.
+/// docs/model.md ("Servo plate") derives these and gives the measured responses.
+struct ServoDesign {
+  double impedance;      ///< Z [Pa s/m]
+  double integral_time;  ///< T_i [s]
+  double stiffness;      ///< k [Pa/m]
+};
+
+inline ServoDesign servo_design(const ConsolidationScenario& s) {
+  const double n = s.soil.porosity;
+  const double rho_mix = (1.0 - n) * s.soil.grain_density + n * s.water.density;
+  const double c_u = undrained_wave_speed(s);
+  const double k = rho_mix * c_u * c_u / s.geometry.height;  // M_u/H
+  const double z = rho_mix * c_u;
+  return {z, z / k, k};
+}
+
+/// Eq. 29's gain α that gives the dashpot impedance Z of servo_design when Σm is the top soil
+/// row's mass ρ_s A Δd: α A Δt/(2Σm) = 1/Z, α = 2 ρ_s Δd/(Δt ρ_mix c_u). (The paper's
+/// α = 0.01 gives a time constant of tens of seconds for this soil.)
 inline double matched_servo_gain(const ConsolidationScenario& s, double dt) {
   const double n = s.soil.porosity;
   const double rho_s = (1.0 - n) * s.soil.grain_density;
-  const double rho_mix = rho_s + n * s.water.density;
-  return 2.0 * rho_s * s.geometry.spacing / (dt * rho_mix * undrained_wave_speed(s));
+  return 2.0 * rho_s * s.geometry.spacing / (dt * servo_design(s).impedance);
 }
 
 /// Walls, the servo plate and every term of the paper, configured from the scenario. `dt` is
@@ -91,6 +115,12 @@ inline ConsolidationStep make_consolidation_step(const ConsolidationScenario& s,
   top.porous = true;
   top.servo = true;
   top.servo_gain = s.load.servo_gain > 0 ? s.load.servo_gain : matched_servo_gain(s, dt);
+  if (s.load.servo_gain <= 0) {
+    const ServoDesign d = servo_design(s);
+    top.servo_impedance = d.impedance;
+    top.servo_integral_time = d.integral_time;
+    top.servo_stiffness = d.stiffness;
+  }
   const double stress = s.load.stress;
   const double ramp = s.load.ramp_time;
   top.target = [stress, ramp](double t) { return ramp > 0 ? stress * std::min(1.0, t / ramp) : stress; };

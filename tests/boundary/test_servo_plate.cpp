@@ -8,10 +8,14 @@
 // a few) keeps the block quasi-static (its first mode has period 4H/c ≪ τ).
 #include "common.hpp"
 
+#include <sphmix/scenario/consolidation_setup.hpp>
+
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
+#include <string>
 
 using namespace sphmix;
 using namespace sphmix::test;
@@ -113,4 +117,76 @@ TEST_CASE("a servo plate reaches and holds its target stress with the time const
   CHECK(std::abs(hi - sigma_g) <= 0.01 * sigma_g);
   INFO("interior sigma'_yy: mean " << syy_mean << " Pa, worst relative deviation " << worst);
   CHECK(worst <= 0.01);
+}
+
+// The consolidation set-up's automatic servo (servo_design: a dashpot matched to the undrained
+// impedance ρ_mix c_u, integral time H/c_u, feed-forward stiffness M_u/H) on a drained
+// saturated layer under a step load. A 2 m wide strip between free-slip walls is the same 1-D
+// problem as the paper's 20 m layer. With the matched dashpot the top carries half the load
+// while the first wave crosses the layer and back (2H/c_u), then the load up to the
+// consolidation lag, which the integral removes within a few integral times. Bounds: the stress
+// never exceeds the target by more than 10 %, the first step carries less than the target
+// (it was 2.6 times the target when the plate's speed came from last step's stress), 90 % of
+// the target is reached by 3 transits H/c_u and 1 % for good by 12, and the last stretch holds
+// within ±1 % (no undamped oscillation). The two material sets differ in stiffness ratio
+// K_f/(n M) (1.29 and 7.0), porosity, layer height and load.
+TEST_CASE("the automatic servo loads a drained layer without overshoot within a few wave transits",
+          "[boundary][servo]") {
+  struct Set {
+    std::string name;
+    ConsolidationScenario s;
+  };
+  std::vector<Set> sets;
+  {
+    ConsolidationScenario s;  // the paper's materials and layer
+    s.geometry.width = 2.0;
+    sets.push_back({"paper", s});
+  }
+  {
+    ConsolidationScenario s;  // a softer skeleton with stiffer water
+    s.geometry.width = 2.0;
+    s.geometry.height = 6.0;
+    s.soil.lambda = 2e6;
+    s.soil.shear_modulus = 3e6;
+    s.soil.porosity = 0.4;
+    s.soil.conductivity = 2e-3;
+    s.water.sound_speed = 150.0;
+    s.load.stress = 40e3;
+    sets.push_back({"soft skeleton, stiff water", s});
+  }
+  for (auto& set : sets) {
+    const ConsolidationScenario& s = set.s;
+    auto m = make_consolidation_mixture(s);
+    const double dt = consolidation_time_step(s, m).dt;
+    auto step = make_consolidation_step(s, dt);
+    const double transit = s.geometry.height / undrained_wave_speed(s);
+    const double sigma_g = s.load.stress;
+    const double t_end = 16 * transit;
+    while (m.time < t_end) step.step(m, dt);
+    const auto& hist = consolidation_plate(step).history();
+    REQUIRE(!hist.empty());
+    double peak = 0, t90 = -1, t_settle = 0, lo = 1e300, hi = -1e300;
+    for (const auto& rec : hist) {
+      peak = std::max(peak, rec.stress);
+      if (t90 < 0 && rec.stress >= 0.9 * sigma_g) t90 = rec.time;
+      if (std::abs(rec.stress - sigma_g) > 0.01 * sigma_g) t_settle = rec.time;
+      if (rec.time > 13 * transit) {
+        lo = std::min(lo, rec.stress);
+        hi = std::max(hi, rec.stress);
+      }
+    }
+    std::printf(
+        "[servo auto] %s: transit %.4g s; first step %.3f of the target, peak %+.2f %%, 90 %% at %.2f transits, "
+        "within 1 %% from %.2f transits; last 3 transits [%+.2f, %+.2f] %%\n",
+        set.name.c_str(), transit, hist.front().stress / sigma_g, 100 * (peak / sigma_g - 1), t90 / transit,
+        t_settle / transit, 100 * (lo / sigma_g - 1), 100 * (hi / sigma_g - 1));
+    INFO(set.name);
+    CHECK(hist.front().stress < sigma_g);
+    CHECK(peak <= 1.10 * sigma_g);
+    CHECK(t90 > 0);
+    CHECK(t90 <= 3 * transit);
+    CHECK(t_settle <= 12 * transit);
+    CHECK(lo >= 0.99 * sigma_g);
+    CHECK(hi <= 1.01 * sigma_g);
+  }
 }

@@ -19,8 +19,12 @@
 /// a GhostBox the plate is also a mirror plane, and the force its ghosts exert on the owned
 /// particles (the traction the plate transmits through the kernel) is added to σ_m.
 ///
-/// Servo (eq. 29): the plate moves along n (into the material) with v = α_cs A Δt/(2 Σm) (σ_g − σ_m), Σm the mass
-/// of the particles in contact (or within one spacing of the plate when none touch yet).
+/// Servo (eq. 29): the plate moves along n (into the material) at s = K (σ_g − σ_m) + I, with
+/// K = α_cs A Δt/(2 Σm) (Σm the mass of the particles within one spacing of the plate) or 1/Z for
+/// a given impedance Z; σ_m is this step's stress, solved together with s (servo_speed). I is
+/// an optional integral term (time T_i) and a feed-forward (dσ_g/dt)/k can be added for a
+/// ramped target; docs/model.md ("Servo plate") explains both and how the consolidation set-up
+/// chooses Z, T_i and k.
 
 #include <sphmix/boundary/mirror_wall.hpp>
 #include <sphmix/physics/mixture.hpp>

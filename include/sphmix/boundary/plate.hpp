@@ -224,10 +224,12 @@ class Plate {
     velocity_ = vplate;
     reaction_ = -(force + ghost_force_);
     stress_ = (fn_sum + ghost_force_.dot(o_.normal)) / o_.area;
-    // Integral action only while the plate touches: before it does, the error is the gap
-    // closing, and integrating it would wind the plate up into an overshoot at first contact.
-    const bool touching = !soil_contact_.empty() || !water_contact_.empty();
-    if (o_.servo && o_.servo_integral_time > T(0) && touching &&
+    // Integral action only within the band around the target (conditional integration): larger
+    // errors are transients (the first wave out and back, the gap closing before the plate
+    // touches), which the dashpot term handles, and integrating them winds the plate up into
+    // an overshoot. Contact alone is no criterion: the plate also pushes through its ghosts, and
+    // a plate held by them only (at 200 kPa in the paper case) drifted with the integral frozen.
+    if (o_.servo && o_.servo_integral_time > T(0) &&
         std::abs(target - stress_) <= o_.servo_integral_band * std::abs(target))
       integral_ += dt * gain / o_.servo_integral_time * (target - stress_);
     history_.push_back({t_mid, stress_, target, displacement(), vplate.dot(o_.normal)});

@@ -46,6 +46,7 @@ void require_same_plate(const Plate<2>::State& a, const Plate<2>::State& b) {
   CHECK(a.stress == b.stress);
   CHECK(a.removed_mass == b.removed_mass);
   CHECK(a.max_penetration == b.max_penetration);
+  CHECK(a.servo_integral == b.servo_integral);
   CHECK(a.contact_sizes == b.contact_sizes);
   CHECK(a.soil_contact == b.soil_contact);
   CHECK(a.water_contact == b.water_contact);

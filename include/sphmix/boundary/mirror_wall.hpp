@@ -7,12 +7,16 @@
 ///  - position x_g = x − 2 d n (d = distance to the wall, n its unit normal into the body);
 ///  - velocity relative to the wall: free-slip reflects its normal component, no-slip reverses
 ///    it, so the wall is impermeable and moves with its own velocity;
-///  - effective stress R σ′ R − ρ′ (g·(x_g − x)) ĝĝᵀ with R = I − 2 n nᵀ (no shear on a
-///    free-slip wall): the mirrored stress plus the geostatic extrapolation of the vertical
-///    effective stress, so that soil at rest under gravity stays at rest. At rest
-///    ∇·σ′ = −ρ′ g with ρ′ the buoyant apparent density ρ_s − (1 − n) ρ̃₀ when the body has
-///    water (the rest of the weight is carried by the pore pressure) and ρ_s when it is dry;
-///    without gravity this is R σ′ R itself. Density, porosity and mass are the source's;
+///  - effective stress R σ′ Rᵀ − ρ′ (g·(x_g − x)) ĝĝᵀ, R the product of I − 2 n nᵀ over the
+///    free-slip walls the image is made through: a free-slip wall changes the sign of the
+///    shear σ′·n − (n·σ′·n) n and so carries none; a no-slip wall continues the stress
+///    unchanged and so carries the shear of the soil beside it, which its reversed ghost
+///    velocities build up (reflected there, that shear was reacted by nothing: the columns
+///    beside the wall slid down it, and the consolidation case blew up after 4–5 s). Plus the
+///    geostatic extrapolation of the vertical effective stress, so that soil at rest under
+///    gravity stays at rest. At rest ∇·σ′ = −ρ′ g with ρ′ the buoyant apparent density
+///    ρ_s − (1 − n) ρ̃₀ when the body has water (the rest of the weight is carried by the pore
+///    pressure) and ρ_s when it is dry; without gravity this is R σ′ Rᵀ itself. Density, porosity and mass are the source's;
 ///  - water pressure p + ρ̃ g·(x_g − x) with the water's intrinsic density ρ̃ over the way
 ///    (hydrostatic_extrapolation): the hydrostatic extrapolation, so that water at rest under
 ///    gravity stays at rest (Adami et al. 2012); without gravity this is p itself.
@@ -23,6 +27,15 @@
 /// extrapolation). At a corner the hydrostatic shift applies to the reflections through
 /// impermeable walls only, and each permeable reflection then changes the sign.
 /// Water sources that have crossed a permeable wall make no ghost.
+/// A plane may be free-slip whatever the walls' slip (`free_slip`): a contact plate's ghosts
+/// are, since the plate's tangential traction is its contact's friction (Plate::ghost_plane).
+/// A corner image is made through its planes from the last to the first. For fixed walls the
+/// order does not matter; where a plane moves along a no-slip one, the two orders differ by
+/// twice its normal velocity. The box handlers list their plates after their walls, so a
+/// corner image is the walls' image of the plate's image: the walls go on past the plate (it
+/// slides inside the box), and meet the plate's images above it as they meet the soil below.
+/// (The other order made the corner images beside a servo plate sinking at v_p move at 3 v_p,
+/// against −v_p for the wall's own images of the same particles; docs/model.md.)
 /// The same planes serve 2-D and 3-D.
 
 #include <sphmix/physics/mixture.hpp>
@@ -41,6 +54,7 @@ struct WallPlane {
   Vec<Dim, T> normal;                          ///< unit normal pointing into the material
   Vec<Dim, T> velocity = Vec<Dim, T>::Zero();  ///< wall velocity [m/s]
   bool permeable = false;                      ///< lets water through (drained)
+  bool free_slip = false;                      ///< free-slip even when the walls are no-slip
 };
 
 template <int Dim, Scalar T = double>
@@ -67,12 +81,12 @@ class MirrorWalls {
     const bool saturated = m.water.owned_size() > 0;
     const T rho_f0 = m.water_eos.reference_density();
     mirror(m, m.soil, m.soil_halo, false,
-           [&](auto& set, index_t src, index_t gh, const Mat3<T>& r, int, const Vec<Dim, T>& dx) {
+           [&](auto& set, index_t src, index_t gh, const Mat3<T>& rs, int, const Vec<Dim, T>& dx) {
              const T rho = set.template get<field::Density>(src);
              const T n = set.template get<field::Porosity>(src);
              const T buoyant = saturated ? rho - (T(1) - n) * rho_f0 : rho;
              set.template get<field::EffectiveStress>(gh) =
-                 r * set.template get<field::EffectiveStress>(src) * r - buoyant * g.dot(dx) * gg;
+                 rs * set.template get<field::EffectiveStress>(src) * rs.transpose() - buoyant * g.dot(dx) * gg;
            });
   }
 
@@ -97,6 +111,9 @@ class MirrorWalls {
     const T mid = p + T(0.5) * eos.density(p) * gdx;
     return p + eos.density(mid) * gdx;
   }
+
+  /// True when `plane` is free-slip for the particles it mirrors (the walls' slip, or its own).
+  [[nodiscard]] bool slides(const WallPlane<Dim, T>& plane) const { return slip_ == Slip::free || plane.free_slip; }
 
   /// Bit k set when plane k is permeable.
   [[nodiscard]] unsigned permeable_mask() const {
@@ -147,11 +164,13 @@ class MirrorWalls {
         Vec<Dim, T> xg = xs[i];
         Vec<Dim, T> vg = set.template get<field::Velocity>(i);
         Mat<Dim, T> r = Mat<Dim, T>::Identity();
+        // The stress' reflection: through the free-slip walls only (a no-slip wall continues it).
+        Mat<Dim, T> rs = Mat<Dim, T>::Identity();
         int sign = 1;
         // Shift of the image through the walls that are impermeable to this phase: the
         // hydrostatic/geostatic extrapolation distance (a drained wall flips the sign instead).
         Vec<Dim, T> shift = Vec<Dim, T>::Zero();
-        for (std::size_t k = 0; k < np; ++k) {
+        for (std::size_t k = np; k-- > 0;) {  // the last plane first: see the file comment
           if (!(subset & (1u << k))) continue;
           const WallPlane<Dim, T>& pl = planes_[k];
           const T d = (xg - pl.point).dot(pl.normal);
@@ -164,8 +183,9 @@ class MirrorWalls {
           }
           shift -= T(2) * d * pl.normal;
           Vec<Dim, T> rel = vg - pl.velocity;
-          if (slip_ == Slip::free) {
+          if (slides(pl)) {
             rel -= T(2) * rel.dot(pl.normal) * pl.normal;
+            rs = rk * rs;
           } else {
             rel = -rel;
           }
@@ -174,7 +194,7 @@ class MirrorWalls {
         const index_t g = g0 + slot;
         set.copy_to_halo(g, i, xg);
         set.template get<field::Velocity>(g) = vg;
-        extra(set, i, g, embed3<Dim, T>(r) + corner3<Dim, T>(), sign, shift);
+        extra(set, i, g, embed3<Dim, T>(rs) + corner3<Dim, T>(), sign, shift);
         halo.set(h0 + slot, i, r, subset);
       }
     });

@@ -128,8 +128,10 @@ class Plate {
   /// Velocity of the plate during the last step.
   [[nodiscard]] const Vec<Dim, T>& velocity() const { return velocity_; }
 
-  /// The plate as a mirror plane for ghost particles.
-  [[nodiscard]] WallPlane<Dim, T> ghost_plane() const { return {o_.point, o_.normal, velocity_, o_.porous}; }
+  /// The plate as a mirror plane for ghost particles. Its ghosts are free-slip whatever the
+  /// walls around it are: the plate's tangential traction is its contact's (Coulomb friction
+  /// ξ, none when ξ = 0), which no-slip ghosts would add to without limit.
+  [[nodiscard]] WallPlane<Dim, T> ghost_plane() const { return {o_.point, o_.normal, velocity_, o_.porous, true}; }
 
   /// Force that the plate's ghosts (halo particles made through plane bit `bit`) exert on the
   /// owned particles through the stress and pressure pair terms, from the current fields.

@@ -160,8 +160,9 @@ class PhaseWalls {
 
  private:
   // Soil ghosts made through a free surface: rebuilt from their source by walking the planes
-  // that made them, as MirrorWalls does, with the free planes flipping the stress' sign
-  // (and leaving the velocity and the geostatic shift alone) instead of reflecting.
+  // that made them, as MirrorWalls does (in its order, with the stress reflected through the
+  // free-slip walls only), with the free planes flipping the stress' sign (and leaving the
+  // velocity and the geostatic shift alone) instead of reflecting.
   template <class M>
   void free_surface_ghosts(M& m, index_t first) const {
     const index_t owned = m.soil.owned_size();
@@ -181,7 +182,7 @@ class PhaseWalls {
       Mat<Dim, T> r = Mat<Dim, T>::Identity();
       Vec<Dim, T> shift = Vec<Dim, T>::Zero();
       T sign = T(1);
-      for (std::size_t k = 0; k < walls.size(); ++k) {
+      for (std::size_t k = walls.size(); k-- > 0;) {
         if (!(bits & (1u << k))) continue;
         const auto& pl = walls[k];
         const T d = (x - pl.point).dot(pl.normal);
@@ -190,11 +191,11 @@ class PhaseWalls {
           sign = -sign;
           continue;
         }
-        r = (Mat<Dim, T>::Identity() - T(2) * pl.normal * pl.normal.transpose()) * r;
         shift -= T(2) * d * pl.normal;
         Vec<Dim, T> rel = v - pl.velocity;
-        if (soil_.slip() == Slip::free) {
+        if (soil_.slides(pl)) {
           rel -= T(2) * rel.dot(pl.normal) * pl.normal;
+          r = (Mat<Dim, T>::Identity() - T(2) * pl.normal * pl.normal.transpose()) * r;
         } else {
           rel = -rel;
         }

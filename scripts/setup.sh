@@ -9,7 +9,7 @@ packages=(
   clang-format clang-format-16 clang-tidy
   libeigen3-dev catch2 libbenchmark-dev libnanoflann-dev
   libtomlplusplus-dev libcli11-dev libfmt-dev
-  gnuplot-nox
+  gnuplot-nox python3
 )
 
 missing=()

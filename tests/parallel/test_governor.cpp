@@ -15,14 +15,15 @@ constexpr int W = ThreadGovernor::kWindowLoops;
 // Runs `loops` loops whose time on c threads is cost(c); returns the total time.
 double drive(ThreadGovernor& g, int max_threads, long loops, const std::function<double(int)>& cost) {
   double total = 0;
+  long out_of_range = 0;
   for (long k = 0; k < loops; ++k) {
     const int c = g.threads(max_threads);
-    REQUIRE(c >= 1);
-    REQUIRE(c <= max_threads);
+    if (c < 1 || c > max_threads) ++out_of_range;
     const double t = cost(c);
     g.record(t);
     total += t;
   }
+  CHECK(out_of_range == 0);  // every count within [1, max_threads]
   return total;
 }
 }  // namespace

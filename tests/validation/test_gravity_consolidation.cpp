@@ -323,7 +323,7 @@ TEST_CASE("with gravity and no load the consolidation layer stays at its geostat
 }
 
 TEST_CASE("with gravity, the excess pore pressure and settlement under a ramped load follow Biot",
-          "[validation][gravity][geostatic]") {
+          "[validation][gravity][geostatic][long]") {
   set_threads(1);
   const IntegratorKind kind = GENERATE(IntegratorKind::velocity_verlet, IntegratorKind::midpoint);
   const ConsolidationScenario s = gravity_strip(15e3, kind);

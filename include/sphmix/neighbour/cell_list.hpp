@@ -266,6 +266,14 @@ class CellList {
   /// The cell of built particle i, as its position in the row-major order of cells.
   [[nodiscard]] std::size_t cell_index(index_t i) const { return cell_of_[i]; }
 
+  /// Bytes held (capacities of the per-particle arrays, the sorted coordinates and the cells).
+  [[nodiscard]] std::size_t memory_bytes() const {
+    std::size_t bytes = (start_.capacity() + counts_.capacity() + index_.capacity()) * sizeof(index_t) +
+                        cell_of_.capacity() * sizeof(std::size_t);
+    for (const auto& s : sorted_) bytes += s.capacity() * sizeof(T);
+    return bytes;
+  }
+
  private:
   /// Particles per build chunk below which another thread is not worth waking.
   static constexpr index_t kMinChunk = 16384;

@@ -171,6 +171,17 @@ class ParticleSet {
     for_each_column([n](auto& c) { c.reserve(n); });
   }
 
+  /// Bytes one particle takes in the columns: the sum of the sizes of its field values.
+  static constexpr std::size_t bytes_per_particle =
+      sizeof(field_value_t<field::GlobalId, Dim, T>) + (sizeof(field_value_t<Tags, Dim, T>) + ...);
+
+  /// Bytes the columns hold allocated (their capacities), halo slots and spare capacity included.
+  [[nodiscard]] std::size_t memory_bytes() const {
+    std::size_t bytes = 0;
+    for_each_field([&bytes](auto, const auto& c) { bytes += c.capacity() * sizeof(c[0]); });
+    return bytes;
+  }
+
   /// Applies f to every column (a std::vector of that field's values), in tag order.
   template <class F>
   void for_each_column(F&& f) {

@@ -53,13 +53,14 @@ struct Mixture {
 
   /// `skin`: extra search radius [m] of the cached pair lists (Verlet lists); the lists are
   /// searched again only when particles have moved by a total of more than the skin, or the
-  /// halo has changed. Default: 10 % of the support radius.
+  /// halo has changed. Default: default_skin_fraction of the support radius.
+  static constexpr double default_skin_fraction = 0.1;
   Mixture(Kernel w, Soil soil_law, Water water_eos, MixtureParameters<Dim, T> p)
       : kernel(w),
         soil_law(soil_law),
         water_eos(water_eos),
         params(p),
-        skin(T(0.1) * w.support_radius()),
+        skin(T(default_skin_fraction) * w.support_radius()),
         soil_cells(w.support_radius() + skin),
         water_cells(w.support_radius() + skin) {}
 

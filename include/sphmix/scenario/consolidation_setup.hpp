@@ -5,6 +5,7 @@
 /// porous plate on top) and the stepping policy. Used by examples/consolidation and by tests;
 /// other codes can start from it for their own oedometer-like set-ups.
 
+#include <sphmix/analysis/resources.hpp>
 #include <sphmix/scenario/consolidation.hpp>
 #include <sphmix/scenario/lattice.hpp>
 #include <sphmix/setup/geostatic.hpp>
@@ -64,6 +65,27 @@ inline ConsolidationMixture make_consolidation_mixture(const ConsolidationScenar
     set_geostatic_state(m, layer);
   }
   return m;
+}
+
+/// The sizes of the run make_consolidation_mixture and make_consolidation_step set up, from
+/// the geometry and spacing alone (nothing is built, so it serves to refuse a run too large
+/// for the machine): the lattice's particles per phase, the ghosts of its four mirrored faces
+/// (three walls and the plate, within the kernel support, in spacings) and the lattice neighbours within
+/// the pair lists' search radius (support plus the mixture's default skin).
+inline RunSize consolidation_run_size(const ConsolidationScenario& s) {
+  const double dd = s.geometry.spacing;
+  const std::array<double, 2> cells{std::round(s.geometry.width / dd), std::round(s.geometry.height / dd)};
+  const double support = double(ConsolidationMixture::kernel_type(s.smoothing_length()).support_radius()) / dd;
+  const double search = support * (1.0 + ConsolidationMixture::default_skin_fraction);
+  RunSize r;
+  r.soil = cells[0] * cells[1];
+  r.water = r.soil;
+  r.soil_halo = mirrored_box_halo<2>(cells, support);
+  r.water_halo = r.soil_halo;
+  r.neighbours = lattice_neighbours<2>(search);
+  r.search_radius_over_spacing = search;
+  r.velocity_verlet = s.numerics.integrator == IntegratorKind::velocity_verlet;
+  return r;
 }
 
 /// Undrained (coupled) wave speed c_u = √((M + K_f/n)/(ρ_s + ρ_f)) of the initial state.

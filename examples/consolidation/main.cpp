@@ -15,6 +15,7 @@
 // uninterrupted one does.
 #include <sphmix/analysis/energy.hpp>
 #include <sphmix/analysis/probes.hpp>
+#include <sphmix/analysis/resources.hpp>
 #include <sphmix/io/checkpoint.hpp>
 #include <sphmix/io/csv.hpp>
 #include <sphmix/io/vtu.hpp>
@@ -253,6 +254,37 @@ int run(const Options& opt) {
                  where_set("numerics.threads").c_str(), s.numerics.threads, cores, cores, cores);
     s.numerics.threads = cores;
   }
+  // The memory the run will need, from the particle counts the geometry and spacing give,
+  // before anything is built or written: a run that cannot fit is a bad input (exit 2), not a
+  // machine that pages for minutes and then kills the run. The estimate (analysis/resources.hpp)
+  // counts the containers the run keeps, the last good state this loop copies every step and a
+  // checkpoint's buffers; a quarter of it is kept spare for what it leaves out (the vectors'
+  // spare capacity that gets touched, output rows, the plate's history: 3 % at the measured
+  // sizes, docs/performance.md) and because the kernel's MemAvailable is itself an estimate that
+  // other processes draw on.
+  RunSize run_size = consolidation_run_size(s);
+  run_size.threads = s.numerics.threads > 0 ? s.numerics.threads : available_cores();
+  run_size.last_good_copy = true;
+  const MemoryEstimate memory = estimate_memory<ConsolidationMixture>(run_size);
+  const MemoryAvailable available = available_memory();
+  constexpr double kMemorySpare = 1.25;
+  if (kMemorySpare * memory.peak() > available.bytes) {
+    using detail::scenario::format_number;
+    // Memory grows as 1/spacing^2 (both counts), so this spacing would just fit.
+    const double fits = s.geometry.spacing * std::sqrt(kMemorySpare * memory.peak() / available.bytes);
+    std::ostringstream msg;
+    msg << "geometry.spacing = " << format_number(s.geometry.spacing) << " needs an estimated "
+        << format_bytes(memory.peak()) << " (" << format_number(std::round(memory.peak())) << " bytes) of memory for "
+        << format_number(run_size.soil) << " soil + " << format_number(run_size.water) << " water particles and "
+        << format_number(run_size.soil_halo) << " + " << format_number(run_size.water_halo) << " ghosts ("
+        << format_number(std::round(memory.soil_per_particle)) << " and "
+        << format_number(std::round(memory.water_per_particle)) << " bytes a particle, "
+        << format_number(run_size.neighbours) << " neighbours), but " << format_bytes(available.bytes) << " ("
+        << format_number(std::round(available.bytes)) << " bytes) is available (" << available.source
+        << "; the estimate must fit with a quarter spare): allowed range on this machine [" << format_number(fits)
+        << ", inf)";
+    throw located(ScenarioError(msg.str(), "geometry.spacing"));
+  }
   // The output directory, before anything runs: one that cannot be created or written is a bad
   // input (exit 2), not a failure after the set-up.
   const fs::path out = s.output.directory;
@@ -426,6 +458,11 @@ int run(const Options& opt) {
 
   std::printf("sphmix consolidation: %zu soil + %zu water particles, dd = %g m, h = %g m, %d thread(s)\n",
               m.soil.owned_size(), m.water.owned_size(), s.geometry.spacing, s.smoothing_length(), max_threads());
+  std::printf("  memory: estimated %s peak, %s between steps (%.0f bytes a soil particle, %.0f a water one, %.0f "
+              "neighbours), %s available (%s)\n",
+              format_bytes(memory.peak()).c_str(), format_bytes(memory.steady()).c_str(), memory.soil_per_particle,
+              memory.water_per_particle,
+              run_size.neighbours, format_bytes(available.bytes).c_str(), available.source.c_str());
   std::printf("  K_f = %.4g Pa, M = %.4g Pa, K_f/(n M) = %.3g; Biot: p0 = %.4g Pa, c_v = %.4g m^2/s\n", kf,
               s.constrained_modulus(), s.stiffness_ratio(), biot.loading_efficiency() * s.load.stress,
               biot.consolidation_coefficient());
@@ -582,6 +619,13 @@ int run(const Options& opt) {
   // ---- time loop ---------------------------------------------------------------------------
   install_signal_handlers();
   double next_progress = wall_seconds() + 2.0;
+  // One early estimate of the wall time, printed with -q too (the progress lines are not): the
+  // mean cost of the 20 steps after the first, or of those the first 2 s of wall time take,
+  // times the steps left (the step is fixed but for the last, shortened one). The first step is
+  // left out of the mean: it also makes the first neighbour search and allocates every array.
+  double timing_start = 0;
+  const long timing_first_step = ls.steps + 1;
+  bool wall_estimated = false;
   while (m.time < t_end - eps) {
     // Full steps; only the last one is shortened to end on t_end.
     const double h = std::min(dt, t_end - m.time);
@@ -673,6 +717,17 @@ int run(const Options& opt) {
                    checkpoint_path.string().c_str());
       return kInterrupted;
     }
+    if (ls.steps == timing_first_step) timing_start = wall_seconds();
+    if (const long timed = ls.steps - timing_first_step;
+        !wall_estimated && timed > 0 && (timed >= 20 || wall_seconds() - timing_start >= 2.0)) {
+      const double per_step = (wall_seconds() - timing_start) / double(timed);
+      const double left = std::max(0.0, std::ceil((t_end - m.time) / dt - 1e-6));
+      std::printf("  estimated wall time: %.3g s more, %.0f steps left at %.3g s a step (the mean of steps %ld to %ld; "
+                  "an estimate: steps cost more or less as contacts and neighbour searches change)\n",
+                  per_step * left, left, per_step, timing_first_step + 1, ls.steps);
+      std::fflush(stdout);
+      wall_estimated = true;
+    }
     if (!opt.quiet && wall_seconds() >= next_progress) {
       const double w = wall_seconds();
       std::printf("  step %7ld  t = %8.4f s  dt = %.3e s (%s)  plate %8.1f Pa  wall %6.1f s  ETA %6.1f s\n", ls.steps,
@@ -694,6 +749,8 @@ int run(const Options& opt) {
   const double q_ref = s.geometry.width * biot.drained_volume(load, m.time);
   std::printf("\nsummary (t = %g s, %ld steps, %.2f s wall, %.3g us per step per particle)\n", m.time, ls.steps, wall,
               1e6 * wall / double(ls.steps) / double(m.soil.owned_size() + m.water.owned_size()));
+  std::printf("  memory: peak resident set %s (VmHWM), estimated %s\n", format_bytes(peak_resident_bytes()).c_str(),
+              format_bytes(memory.peak()).c_str());
   std::printf("  neighbour lists: soil %ld searches / %ld refreshes, water %ld / %ld (skin %.3g m)\n",
               long(m.soil_search.searches), long(m.soil_search.refreshes), long(m.water_search.searches),
               long(m.water_search.refreshes), double(m.skin));

@@ -7,8 +7,9 @@
 #             the diagnostic names particle, field, time and step, the last good state is
 #             written and restarts.
 #   bad_input every file in bad_inputs/ exits with 2 and the message its "# expect:" line gives;
-#             command-line mistakes exit with 2 and name the mistake; a thread count above the
-#             cores is capped with a warning.
+#             command-line mistakes exit with 2 and name the mistake; a run too large for the
+#             memory is refused before anything is written; a thread count above the cores is
+#             capped with a warning.
 cmake_minimum_required(VERSION 3.25)
 
 set(common ${SRC}/paper.toml --spacing 1.0 --end-time 0.6 --no-plots --threads 1 -q)
@@ -118,6 +119,36 @@ elseif(MODE STREQUAL "bad_input")
   file(READ ${WORK}/a_file kept)
   if(NOT kept STREQUAL "not a directory\n")
     message(FATAL_ERROR "the refused output path ${WORK}/a_file was changed")
+  endif()
+  # A spacing whose run cannot fit in memory (8e8 particles a phase, an estimated 3.7 TiB) is
+  # refused at once, before the particles are made, naming the spacing, the counts and the
+  # estimate; an output directory holding an earlier run's files is left exactly as it was.
+  file(MAKE_DIRECTORY ${WORK}/kept)
+  file(WRITE ${WORK}/kept/history.csv "time_s\n0.5\n")
+  file(WRITE ${WORK}/kept/scenario.toml "[geometry]\nspacing = 0.5\n")
+  string(TIMESTAMP before "%s")
+  run_example(2 "command line (--spacing 0.0005): geometry.spacing = 0.0005 needs an estimated"
+              ${SRC}/paper.toml --spacing 0.0005 --no-plots -q -o ${WORK}/kept)
+  string(TIMESTAMP after "%s")
+  math(EXPR took "${after} - ${before}")
+  if(took GREATER 10)
+    message(FATAL_ERROR "the refusal of --spacing 0.0005 took ${took} s")
+  endif()
+  run_example(2 "800000000 soil + 800000000 water particles and 240016 + 240016 ghosts"
+              ${SRC}/paper.toml --spacing 0.0005 --no-plots -q -o ${WORK}/kept)
+  file(GLOB kept_files RELATIVE ${WORK}/kept ${WORK}/kept/*)
+  file(READ ${WORK}/kept/history.csv kept_history)
+  file(READ ${WORK}/kept/scenario.toml kept_scenario)
+  if(NOT kept_files STREQUAL "history.csv;scenario.toml" OR NOT kept_history STREQUAL "time_s\n0.5\n"
+     OR NOT kept_scenario STREQUAL "[geometry]\nspacing = 0.5\n")
+    message(FATAL_ERROR "the refused run changed its output directory: ${kept_files}")
+  endif()
+  # Set in the scenario file, the message points at the line; a new output directory is not made.
+  file(WRITE ${WORK}/huge.toml "[geometry]\nspacing = 0.0005\n")
+  run_example(2 "huge.toml:2:11: geometry.spacing = 0.0005 needs an estimated" ${WORK}/huge.toml --no-plots -q
+              -o ${WORK}/huge_out)
+  if(EXISTS ${WORK}/huge_out)
+    message(FATAL_ERROR "the refused run created its output directory ${WORK}/huge_out")
   endif()
   # A thread count above the cores (a typo, or a scenario from a bigger machine) is capped with a
   # warning that says where it was set, from the command line and from the scenario file; the

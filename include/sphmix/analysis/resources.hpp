@@ -164,13 +164,14 @@ MemoryEstimate estimate_memory(const RunSize& r) {
   const double nmax = std::max(Ns, Nw);
   e.scratch = nmax * (2 * st + 2 * sv + sm + 1) + std::max(ns, nw) * (sizeof(unsigned) + si);
   if (r.last_good_copy) e.last_good = e.particles;
-  // A checkpoint holds its payload (the owned particles and the carried rates' state) and
-  // then a second copy with the header while it is written; a pair list that grows is held
-  // twice while it is copied. The larger of the two.
+  // A checkpoint (CheckpointWriter) appends its payload (the owned particles and the carried
+  // rates' state) to a string, which holds its old and its new buffer at its last growth, and
+  // then copies it with the header into the file's bytes: up to three payloads at once. A pair
+  // list that grows is held twice while it is copied. The larger of the two.
   const double payload = ns * double(decltype(M::soil)::bytes_per_particle) +
                          nw * double(decltype(M::water)::bytes_per_particle) +
                          (r.velocity_verlet ? ns * (sv + 2 * st + s3) + nw * (sv + st) : 0);
-  e.transient = std::max(2 * payload, std::max(ns, nw) * k * double(sizeof(Pair)));
+  e.transient = std::max(3 * payload, std::max(ns, nw) * k * double(sizeof(Pair)));
 
   const double soil_sets = Ns * double(decltype(M::soil)::bytes_per_particle) * (r.last_good_copy ? 2 : 1);
   const double water_sets = Nw * double(decltype(M::water)::bytes_per_particle) * (r.last_good_copy ? 2 : 1);

@@ -258,15 +258,16 @@ int run(const Options& opt) {
   // before anything is built or written: a run that cannot fit is a bad input (exit 2), not a
   // machine that pages for minutes and then kills the run. The estimate (analysis/resources.hpp)
   // counts the containers the run keeps, the last good state this loop copies every step and a
-  // checkpoint's buffers; a quarter of it is kept spare for what it leaves out (the vectors'
-  // spare capacity that gets touched, output rows, the plate's history: 3 % at the measured
-  // sizes, docs/performance.md) and because the kernel's MemAvailable is itself an estimate that
-  // other processes draw on.
+  // checkpoint's buffers; a quarter of it is kept spare for what it leaves out (output rows, the
+  // plate's history, heap blocks the allocator keeps: the measured 2-D runs without checkpoints
+  // peaked 4-5 % above its between-steps figure, docs/performance.md, "Memory") and because the
+  // kernel's MemAvailable is itself an estimate that other processes draw on.
   RunSize run_size = consolidation_run_size(s);
   run_size.threads = s.numerics.threads > 0 ? s.numerics.threads : available_cores();
   run_size.last_good_copy = true;
   const MemoryEstimate memory = estimate_memory<ConsolidationMixture>(run_size);
   const MemoryAvailable available = available_memory();
+  const double resident_before = resident_bytes();  // code, libraries, scenario: not in the estimate
   constexpr double kMemorySpare = 1.25;
   if (kMemorySpare * memory.peak() > available.bytes) {
     using detail::scenario::format_number;
@@ -461,8 +462,8 @@ int run(const Options& opt) {
   std::printf("  memory: estimated %s peak, %s between steps (%.0f bytes a soil particle, %.0f a water one, %.0f "
               "neighbours), %s available (%s)\n",
               format_bytes(memory.peak()).c_str(), format_bytes(memory.steady()).c_str(), memory.soil_per_particle,
-              memory.water_per_particle,
-              run_size.neighbours, format_bytes(available.bytes).c_str(), available.source.c_str());
+              memory.water_per_particle, run_size.neighbours, format_bytes(available.bytes).c_str(),
+              available.source.c_str());
   std::printf("  K_f = %.4g Pa, M = %.4g Pa, K_f/(n M) = %.3g; Biot: p0 = %.4g Pa, c_v = %.4g m^2/s\n", kf,
               s.constrained_modulus(), s.stiffness_ratio(), biot.loading_efficiency() * s.load.stress,
               biot.consolidation_coefficient());
@@ -620,9 +621,12 @@ int run(const Options& opt) {
   install_signal_handlers();
   double next_progress = wall_seconds() + 2.0;
   // One early estimate of the wall time, printed with -q too (the progress lines are not): the
-  // mean cost of the 20 steps after the first, or of those the first 2 s of wall time take,
-  // times the steps left (the step is fixed but for the last, shortened one). The first step is
-  // left out of the mean: it also makes the first neighbour search and allocates every array.
+  // mean cost of the steps after the first that fill 2 s of wall time (one step, if a step takes
+  // longer), times the steps left (the step is fixed but for the last, shortened one). The first
+  // step is left out: it also makes the first neighbour search and allocates every array. A
+  // count of steps instead of a time measured too early in small runs: the paper case's steps 2
+  // to 21 took 2.3 times the mean step of its first 0.5 s (numerics.threads = 0, the thread
+  // governor then still trying its counts).
   double timing_start = 0;
   const long timing_first_step = ls.steps + 1;
   bool wall_estimated = false;
@@ -719,7 +723,7 @@ int run(const Options& opt) {
     }
     if (ls.steps == timing_first_step) timing_start = wall_seconds();
     if (const long timed = ls.steps - timing_first_step;
-        !wall_estimated && timed > 0 && (timed >= 20 || wall_seconds() - timing_start >= 2.0)) {
+        !wall_estimated && timed > 0 && wall_seconds() - timing_start >= 2.0) {
       const double per_step = (wall_seconds() - timing_start) / double(timed);
       const double left = std::max(0.0, std::ceil((t_end - m.time) / dt - 1e-6));
       std::printf("  estimated wall time: %.3g s more, %.0f steps left at %.3g s a step (the mean of steps %ld to %ld; "
@@ -749,8 +753,9 @@ int run(const Options& opt) {
   const double q_ref = s.geometry.width * biot.drained_volume(load, m.time);
   std::printf("\nsummary (t = %g s, %ld steps, %.2f s wall, %.3g us per step per particle)\n", m.time, ls.steps, wall,
               1e6 * wall / double(ls.steps) / double(m.soil.owned_size() + m.water.owned_size()));
-  std::printf("  memory: peak resident set %s (VmHWM), estimated %s\n", format_bytes(peak_resident_bytes()).c_str(),
-              format_bytes(memory.peak()).c_str());
+  std::printf("  memory: peak resident set %s (VmHWM), estimated %s + the %s resident before the particles were made\n",
+              format_bytes(peak_resident_bytes()).c_str(), format_bytes(memory.peak()).c_str(),
+              format_bytes(resident_before).c_str());
   std::printf("  neighbour lists: soil %ld searches / %ld refreshes, water %ld / %ld (skin %.3g m)\n",
               long(m.soil_search.searches), long(m.soil_search.refreshes), long(m.water_search.searches),
               long(m.water_search.refreshes), double(m.skin));

@@ -184,3 +184,19 @@ TEST_CASE("the estimate against the bytes a 3-D oedometer mixture allocates", "[
   CHECK(held >= 0.95 * e.steady());
   CHECK(held <= 1.15 * e.steady());
 }
+
+TEST_CASE("available memory and byte counts for messages", "[resources]") {
+  const MemoryAvailable a = available_memory();
+  // Linux has MemAvailable, so a finite, positive amount is found, and named.
+  CHECK(a.bytes > 0);
+  CHECK(std::isfinite(a.bytes));
+  CHECK_FALSE(a.source.empty());
+  // The peak read after the resident set: the set may grow between the two reads.
+  const double resident = resident_bytes();
+  CHECK(resident > 0);
+  CHECK(peak_resident_bytes() >= resident);
+  CHECK(format_bytes(512) == "512 B");
+  CHECK(format_bytes(1536) == "1.5 KiB");
+  CHECK(format_bytes(3.5 * 1024 * 1024 * 1024) == "3.5 GiB");
+  CHECK(format_bytes(std::numeric_limits<double>::infinity()) == "unlimited");
+}

@@ -274,8 +274,10 @@ inline MemoryAvailable available_memory() {
 inline double resident_bytes() { return detail::resources::proc_kb("/proc/self/status", "VmRSS"); }
 inline double peak_resident_bytes() { return detail::resources::proc_kb("/proc/self/status", "VmHWM"); }
 
-/// Bytes for a message: "812 MiB", "3.05 GiB", "2.71e+03 TiB".
+/// Bytes for a message: "812 MiB", "3.05 GiB", "2.71e+03 TiB"; "unlimited" when infinite (no
+/// limit found by available_memory).
 inline std::string format_bytes(double bytes) {
+  if (!std::isfinite(bytes)) return "unlimited";
   const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
   int u = 0;
   while (u < 4 && std::abs(bytes) >= 1024.0) {

@@ -9,6 +9,7 @@
 /// arrays. Rate arrays cover owned particles; fields used by neighbours cover owned + halo.
 
 #include <sphmix/kernel/concepts.hpp>
+#include <sphmix/kernel/power_weight.hpp>
 #include <sphmix/neighbour/cell_list.hpp>
 #include <sphmix/neighbour/pair_list.hpp>
 #include <sphmix/operators/sph.hpp>
@@ -106,6 +107,10 @@ struct Mixture {
     std::vector<char> flag_a;
   };
   Scratch scratch;
+  /// The pair weight (W/W(Δd))^ϑ of the artificial stress and pressure, tabulated for this
+  /// kernel and params.spacing (KernelPowerWeight); those terms prepare() it at every call, which
+  /// rebuilds it only when the kernel or the spacing has changed.
+  KernelPowerWeight<T> tensile_weight;
 
   // Rates, owned particles. Terms add to them.
   std::vector<vec> soil_acc, water_acc;

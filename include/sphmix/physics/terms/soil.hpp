@@ -144,19 +144,28 @@ struct SoilArtificialStress {
     });
     if (std::find(active.begin(), active.end(), char(1)) == active.end()) return;
     const T wdd = m.kernel.value(m.params.spacing);
-    const T expo = m.kernel.value(T(0)) / wdd;
+    // g = f^ϑ from the table (KernelPowerWeight): std::pow per pair was most of this term's cost.
+    m.tensile_weight.prepare(m.kernel, m.params.spacing);
+    const auto& weight = m.tensile_weight;
     const auto& x = m.soil.template get<field::Position>();
     parallel_for(m.soil.owned_size(), [&](index_t i) {
+      // A particle with neither itself nor any neighbour in tension gets nothing: one look at
+      // the neighbour indices instead of the pair loop (most particles, where few are in tension).
+      if (!active[i]) {
+        bool any = false;
+        m.soil_soil.for_each(i, [&](const auto& pr) { any = any || active[pr.j]; });
+        if (!any) return;
+      }
       typename M::vec acc = M::vec::Zero();
       m.soil_soil.for_each(i, x, x, [&](const auto& pr) {
         const index_t j = pr.j;
         if (j == i || !(active[i] || active[j])) return;
         T fn;
         if (form == ArtificialStressForm::paper) {
-          fn = std::pow(pr.w / wdd, expo);
+          fn = weight(pr.xij.squaredNorm());
         } else {
           if (!(pr.w > wdd)) return;  // r ≥ Δd (W decreases with r)
-          fn = std::pow(pr.w / wdd, expo) - T(1);
+          fn = weight(pr.xij.squaredNorm()) - T(1);
         }
         acc += mass[j] * fn * (rt[i] + rt[j]) * pr.grad();
       });

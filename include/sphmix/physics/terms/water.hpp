@@ -100,23 +100,32 @@ struct WaterArtificialPressure {
     const auto& rho = m.water.template get<field::Density>();
     const auto& x = m.water.template get<field::Position>();
     const auto& p = m.water.template get<field::Pressure>();
-    const T wdd = m.kernel.value(m.params.spacing);
-    const T expo = m.kernel.value(T(0)) / wdd;
-    // A ghost carries its source's correction: through a drained wall its pressure is −p by
+    // g = f^ϑ from the table (KernelPowerWeight): std::pow per pair was most of this term's cost.
+    m.tensile_weight.prepare(m.kernel, m.params.spacing);
+    const auto& weight = m.tensile_weight;
+    // R once per particle (owned and halo) rather than for both ends of every pair: the same
+    // bits. A ghost carries its source's R: through a drained wall its pressure is −p by
     // construction (the p = 0 condition), not a tension of the water.
     const index_t nown = m.water.owned_size();
-    auto rfac = [&](index_t b) {
-      const index_t a = b < nown ? b : m.water_halo.source[b - nown];
-      return p[a] < T(0) ? T(epsilon) * -p[a] / (rho[a] * rho[a]) : T(0);
-    };
+    auto& rfac = m.scratch.scalar_a;
+    rfac.resize(m.water.size());
+    parallel_for(
+        m.water.size(),
+        [&](index_t b) {
+          const index_t a = b < nown ? b : m.water_halo.source[b - nown];
+          rfac[b] = p[a] < T(0) ? T(epsilon) * -p[a] / (rho[a] * rho[a]) : T(0);
+        },
+        kParallelMinCheap);
+    // No water in tension (the usual state): no pair has a force.
+    if (std::all_of(rfac.begin(), rfac.end(), [](T r) { return r == T(0); })) return;
     parallel_for(m.water.owned_size(), [&](index_t a) {
-      const T ra = rfac(a);
+      const T ra = rfac[a];
       typename M::vec acc = M::vec::Zero();
       m.water_water.for_each(a, x, x, [&](const auto& pr) {
         const index_t b = pr.j;
-        const T rs = ra + rfac(b);
+        const T rs = ra + rfac[b];
         if (rs == T(0) || b == a) return;
-        acc -= mass[b] * std::pow(pr.w / wdd, expo) * rs * pr.grad();
+        acc -= mass[b] * weight(pr.xij.squaredNorm()) * rs * pr.grad();
       });
       m.water_acc[a] += acc;
     });

@@ -76,14 +76,27 @@ struct PorePressureCoupling {
         const T va = m.water_volume[pr.j];
         const T w = va * pr.w;
         const T wp = w * p[pr.j];
-        const mat xx = pr.xij * pr.xij.transpose();
+        const T vf = va * pr.f;
         wsum += w;
         psum += wp;
         rsum.noalias() -= w * pr.xij;
         prsum.noalias() -= wp * pr.xij;
-        rrsum.noalias() += w * xx;
-        moment.noalias() -= (va * pr.f) * xx;
+        // Both moments are symmetric: the upper triangles only (6 of 9 entries in 3-D),
+        // mirrored after the loop; x_r x_c = x_c x_r, so the same bits as full products.
+        for (int r = 0; r < M::dim; ++r) {
+          for (int c = r; c < M::dim; ++c) {
+            const T xx = pr.xij[r] * pr.xij[c];
+            rrsum(r, c) += w * xx;
+            moment(r, c) -= vf * xx;
+          }
+        }
       });
+      for (int r = 0; r < M::dim; ++r) {
+        for (int c = 0; c < r; ++c) {
+          rrsum(r, c) = rrsum(c, r);
+          moment(r, c) = moment(c, r);
+        }
+      }
       m.soil_cross_correction[i] = M::correction_from_moment(moment);
       if (wsum <= T(0)) return;
       const T pm = psum / wsum;
@@ -128,9 +141,15 @@ struct PorePressureCoupling {
     // Pair force on soil i from water a, written once and used from both sides.
     // ∇_i W_ia from the soil side is −∇_a W_ai from the water side, exactly (negation).
     M::extend_to_halo(m.soil_cross_correction, ns_owned, m.soil_halo);
+    // −(1 − n_i) V_i once per soil particle (owned and halo), the leading factors of the pair
+    // force, evaluated in the same order as in the full product: the same bits.
+    auto& solid = m.scratch.scalar_a;
+    solid.resize(m.soil.size());
+    parallel_for(
+        m.soil.size(), [&](index_t i) { solid[i] = -(T(1) - ns[i]) * m.soil_volume[i]; }, kParallelMinCheap);
     auto pair = [&](index_t i, index_t a, const typename M::vec& grad_ia) {
       const vec g = m.soil_cross_correction[i] * grad_ia;
-      return vec(-(T(1) - ns[i]) * m.soil_volume[i] * m.water_volume[a] * (p[a] - pbar[i]) * g);
+      return vec(solid[i] * m.water_volume[a] * (p[a] - pbar[i]) * g);
     };
     // The soil side sums the same pair forces with C_i and the soil factors taken out of the
     // sum (one matrix product per particle instead of per pair); it differs from Σ pair(i, a)

@@ -316,6 +316,22 @@ int run(const Options& opt) {
     throw located(e);
   }
   const double dt = limit.dt;
+  // The implicit drag leaks a conductivity k_leak ∝ Δt at the drained plate (DarcyDrag::
+  // leak_conductivity): below 10 k_leak the outflow and the pressure near the plate are known
+  // to be wrong beyond the validated bounds, so the run says so, and what Δt would do.
+  if (s.numerics.drag == terms::DragIntegration::implicit) {
+    const double leak = terms::DarcyDrag::leak_conductivity(s.soil.porosity, s.water.density, s.soil.grain_density,
+                                                            9.81, dt);
+    if (s.soil.conductivity < 10.0 * leak) {
+      const double dt_ok = dt * s.soil.conductivity / (10.0 * leak);
+      std::fprintf(stderr,
+                   "consolidation: warning: %s: soil.conductivity = %.3g m/s is below 10 times the %.3g m/s the "
+                   "implicit drag leaks at the drained plate with dt = %.3g s: the outflow will be too large and the "
+                   "pore pressure near the plate too low (docs/validation.md, \"Low permeability\"); "
+                   "numerics.time_step = %.3g s or smaller brings the leak below a tenth of k\n",
+                   where_set("soil.conductivity").c_str(), s.soil.conductivity, leak, dt, dt_ok);
+    }
+  }
   ConsolidationStep step = make_consolidation_step(s, dt);
   Plate<2>& plate = consolidation_plate(step);
 

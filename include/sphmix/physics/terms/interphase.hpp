@@ -288,6 +288,27 @@ struct DarcyDrag {
         na, [&](index_t a) { vw[a] += dv_water[a]; }, kParallelMinCheap);
   }
 
+  /// The conductivity the pairwise implicit update leaks at the drained face of a layer:
+  ///   k_leak = f n g Δt,  f = n ρ̃_f/(n ρ̃_f + (1 − n) ρ̃_s),
+  /// with n the porosity, ρ̃_f, ρ̃_s the intrinsic densities and g the gravity of γ_w. The update
+  /// is exact for a relative velocity that is uniform over a particle's neighbours, not for a
+  /// kick that one water particle gets and its neighbours do not: of that it leaves the water
+  /// about its share f of the pair's mass. Next to a drained plane the ghosts' −n∇p is such a
+  /// kick every step, so the top water row keeps a relative velocity f Δt n∇p/ρ̃_f, that of a
+  /// conductivity k_leak, whatever k is; the layer drains as if k were k + k_leak there.
+  /// Measured in the consolidation case (Δd 0.5 m, Δt 8.6e-4 s, k_leak ≈ 5.5e-4 m/s, 1 s):
+  /// k = 1e-4 m/s drained 2.5 times Biot's volume at the default Δt and 1.00 times at Δt = 3e-5 s
+  /// (k_leak ≈ 1.9e-5); k = 1e-6 m/s drained 23 times Biot's volume at the default Δt and
+  /// 4 times at Δt = 3e-5 s, with the top row's pressure at 44 % and 95 % of p₀. Further Jacobi
+  /// sweeps of the pair impulses (8 or 16 a update) cut the k = 1e-4 excess only to 1.7 and
+  /// 1.6 times, at 2 and 4 times the cost, so the remedy is the time step: k ≥ 10 k_leak
+  /// keeps the leak below the bounds the parameter sweep applies (docs/validation.md).
+  template <class T>
+  static T leak_conductivity(T porosity, T fluid_density, T grain_density, T gravity, T dt) {
+    const T f = porosity * fluid_density / (porosity * fluid_density + (T(1) - porosity) * grain_density);
+    return f * porosity * gravity * dt;
+  }
+
   /// Explicit stability limit 2/β (infinite for the implicit treatment).
   template <class M>
   typename M::scalar_type time_step_limit(const M& m) const {

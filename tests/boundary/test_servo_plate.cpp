@@ -190,3 +190,34 @@ TEST_CASE("the automatic servo loads a drained layer without overshoot within a 
     CHECK(hi <= 1.01 * sigma_g);
   }
 }
+
+// A ramp a few transits long (3.5 H/c_u, 0.2 s in the paper case) is the servo's hardest
+// target: the feed-forward's rate must start without kicking a column that has not yet felt the
+// ramp, and stop without carrying the plate past the target. Bounds (as for the step load): the
+// plate never exceeds its ramping target by more than 10 % of the load, the first step
+// included, and it holds the target within 1 % for good by 12 transits after the ramp's end.
+TEST_CASE("the automatic servo follows a short ramp without overshoot", "[boundary][servo]") {
+  ConsolidationScenario s;  // the paper's materials and layer
+  s.geometry.width = 2.0;
+  const double transit = s.geometry.height / undrained_wave_speed(s);
+  s.load.ramp_time = 3.5 * transit;
+  auto m = make_consolidation_mixture(s);
+  const double dt = consolidation_time_step(s, m).dt;
+  auto step = make_consolidation_step(s, dt);
+  const double sigma = s.load.stress;
+  const double t_end = s.load.ramp_time + 14 * transit;
+  while (m.time < t_end) step.step(m, dt);
+  const auto& hist = consolidation_plate(step).history();
+  REQUIRE(!hist.empty());
+  double worst = -1e300, t_settle = 0;
+  for (const auto& rec : hist) {
+    worst = std::max(worst, (rec.stress - rec.target) / sigma);
+    if (std::abs(rec.stress - sigma) > 0.01 * sigma) t_settle = rec.time;
+  }
+  std::printf("[servo ramp] ramp %.4g s: first step %.1f Pa on a %.1f Pa target, worst excess %+.2f %% of the load, "
+              "within 1 %% from %.2f transits after the ramp\n",
+              s.load.ramp_time, hist.front().stress, hist.front().target, 100 * worst,
+              (t_settle - s.load.ramp_time) / transit);
+  CHECK(worst <= 0.10);
+  CHECK(t_settle <= s.load.ramp_time + 12 * transit);
+}

@@ -22,8 +22,8 @@
 /// Servo (eq. 29): the plate moves along n (into the material) at s = K (σ_g − σ_m) + I, with
 /// K = α_cs A Δt/(2 Σm) (Σm the mass of the particles within one spacing of the plate) or 1/Z for
 /// a given impedance Z; σ_m is this step's stress, solved together with s (servo_speed). I is
-/// an optional integral term (time T_i) and a feed-forward (dσ_g/dt)/k can be added for a
-/// ramped target; docs/model.md ("Servo plate") explains both and how the consolidation set-up
+/// an optional integral term (time T_i) and a feed-forward (dσ_g/dt)/k, the rate averaged over
+/// a window τ, can be added for a ramped target; docs/model.md ("Servo plate") explains both and how the consolidation set-up
 /// chooses Z, T_i and k.
 
 #include <sphmix/boundary/mirror_wall.hpp>
@@ -67,6 +67,7 @@ class Plate {
     T servo_integral_time = T(0);                         ///< T_i [s] of the integral action; 0 = none (eq. 29 as in the paper)
     T servo_integral_band = T(0.3);                       ///< the integral acts while |σ_g − σ_m| ≤ this × |σ_g|
     T servo_stiffness = T(0);                             ///< k [Pa/m]: adds the feed-forward dσ_g/dt / k; 0 = none
+    T servo_feed_forward_window = T(0);                   ///< τ [s]: the feed-forward's σ_g rate is its mean over the last τ; 0 = this step's
     std::function<T(T)> target = [](T) { return T(0); };  ///< σ_g(t) [Pa], compressive positive
     Vec<Dim, T> velocity = Vec<Dim, T>::Zero();           ///< prescribed velocity when not servo
   };
@@ -231,7 +232,7 @@ class Plate {
     // touches), which the dashpot term handles, and integrating them winds the plate up into
     // an overshoot. Contact alone is no criterion: the plate also pushes through its ghosts, and
     // a plate held by them only (at 200 kPa in the paper case) drifted with the integral frozen.
-    if (o_.servo && o_.servo_integral_time > T(0) &&
+    if (o_.servo && o_.servo_integral_time > T(0) && !feeding_forward(m.time + dt) &&
         std::abs(target - stress_) <= o_.servo_integral_band * std::abs(target))
       integral_ += dt * gain / o_.servo_integral_time * (target - stress_);
     history_.push_back({t_mid, stress_, target, displacement(), vplate.dot(o_.normal)});
@@ -346,7 +347,18 @@ class Plate {
     // increasing: the root is in the first interval whose linear root lies below the next
     // activation speed.
     T rhs = gain * (target - ghost_force_.dot(o_.normal) / o_.area) + integral_;
-    if (o_.servo_stiffness > T(0)) rhs += (o_.target(m.time + dt) - o_.target(m.time)) / (dt * o_.servo_stiffness);
+    // The feed-forward: σ_g's rate over the window τ ending at the step's end (times before 0
+    // count as 0: the load starts there). This step's rate alone (τ = 0) starts the plate at
+    // the full quasi-static speed the moment a ramp begins, and a column that has not yet felt
+    // the ramp answers that speed with Z times it at once, σ̇_g H/c_u for the matched dashpot:
+    // 3.1 kPa on a 64 Pa target in the first step of a 0.2 s ramp in the paper case. Averaged
+    // over a round trip 2H/c_u the speed rises and falls over the time the column needs to
+    // carry it.
+    if (o_.servo_stiffness > T(0)) {
+      const T t1 = m.time + dt;
+      const T window = std::max(o_.servo_feed_forward_window, dt);
+      rhs += (o_.target(t1) - o_.target(std::max(T(0), t1 - window))) / (window * o_.servo_stiffness);
+    }
     T slope = T(0), offset = T(0);  // Σ b_i and Σ b_i s_i over the active particles
     for (const auto& [si, bi] : rows) {
       const T root = (rhs + gain * offset) / (T(1) + gain * slope);
@@ -355,6 +367,17 @@ class Plate {
       offset += bi * si;
     }
     return (rhs + gain * offset) / (T(1) + gain * slope);
+  }
+
+  // Whether the feed-forward acts in the step ending at t1 (the target changed within its
+  // window). The integral is held then: what the plate lags a ramp by is the column's
+  // transient, which the feed-forward's rate already answers, and integrating it as well wound
+  // the plate up past the target when the ramp ended (+14.7 % after a 0.2 s ramp in the paper
+  // case, against +7.8 % with the integral held).
+  bool feeding_forward(T t1) const {
+    if (!(o_.servo_stiffness > T(0))) return false;
+    const T window = o_.servo_feed_forward_window;
+    return o_.target(t1) != o_.target(std::max(T(0), t1 - window));
   }
 
   template <class Set>

@@ -106,12 +106,16 @@ inline double undrained_wave_speed(const ConsolidationScenario& s) {
 ///    element (Z in series with a spring Z/T_i = k), which yields at low frequency, so the slow
 ///    consolidation settlement no longer costs a stress deficit Z ds/dt;
 ///  - feed-forward stiffness k: the plate follows a ramped target at (dσ_g/dt)/k, the
-///    quasi-static undrained rate, instead of lagging by Z (dσ_g/dt)/k = (dσ_g/dt) H/c_u.
+///    quasi-static undrained rate, instead of lagging by Z (dσ_g/dt)/k = (dσ_g/dt) H/c_u,
+///    with dσ_g/dt averaged over a round trip τ = 2H/c_u, the time the column takes to carry
+///    a change of its top's speed (the rate of the step alone started the plate at full speed
+///    at a ramp's start, and the column answered with Z times that speed at once).
 /// docs/model.md ("Servo plate") derives these and gives the measured responses.
 struct ServoDesign {
-  double impedance;      ///< Z [Pa s/m]
-  double integral_time;  ///< T_i [s]
-  double stiffness;      ///< k [Pa/m]
+  double impedance;            ///< Z [Pa s/m]
+  double integral_time;        ///< T_i [s]
+  double stiffness;            ///< k [Pa/m]
+  double feed_forward_window;  ///< τ [s]
 };
 
 inline ServoDesign servo_design(const ConsolidationScenario& s) {
@@ -120,7 +124,7 @@ inline ServoDesign servo_design(const ConsolidationScenario& s) {
   const double c_u = undrained_wave_speed(s);
   const double k = rho_mix * c_u * c_u / s.geometry.height;  // M_u/H
   const double z = rho_mix * c_u;
-  return {z, z / k, k};
+  return {z, z / k, k, 2.0 * s.geometry.height / c_u};
 }
 
 /// Eq. 29's gain α that gives the dashpot impedance Z of servo_design when Σm is the top soil
@@ -155,6 +159,7 @@ inline ConsolidationStep make_consolidation_step(const ConsolidationScenario& s,
     top.servo_impedance = d.impedance;
     top.servo_integral_time = d.integral_time;
     top.servo_stiffness = d.stiffness;
+    top.servo_feed_forward_window = d.feed_forward_window;
   }
   const double stress = s.load.stress;
   const double ramp = s.load.ramp_time;

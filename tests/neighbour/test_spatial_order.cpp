@@ -4,6 +4,7 @@
 // particles.
 #include <sphmix/neighbour/spatial_order.hpp>
 #include <sphmix/scenario/consolidation_setup.hpp>
+#include <sphmix/scenario/mandel.hpp>
 
 #include <catch2/catch.hpp>
 
@@ -261,4 +262,40 @@ TEST_CASE("Mixture::reorder rejects what is not a permutation", "[neighbour][ord
   CHECK_THROWS_WITH(m.reorder(soil, water), Catch::Contains("the orders list"));
   CHECK(m.water.owned_size() == water_before);  // nothing was changed
   CHECK(m.soil.owned_size() == soil.size());
+}
+
+// The phase-only walls of Mandel's strip carry their plates' contact rows through a sort as the
+// consolidation box does: each row stays with the particle (by id) it was made for.
+TEST_CASE("A sort carries the phase ghost box's plate rows with their particles", "[neighbour][order]") {
+  set_threads(1);
+  const MandelCase c;
+  const ConsolidationScenario& s = c.base;
+  using V = Vec<2, double>;
+  StandardMixture<2> m = make_saturated_box<2>(s, V::Zero(), V(s.geometry.width, s.geometry.height));
+  auto step = make_paper_step<Midpoint>(make_mandel_boundaries(s, 1e-4, c.smooth_ramp), s);
+  const double dt = step.time_step(m).dt;
+  auto& box = std::get<0>(step.boundaries().handlers);
+  const Plate<2>& plate = box.plates()[0];
+  int steps = 0;
+  while (plate.state().soil_contact.empty() && steps < 200) {
+    step.step(m, dt);
+    ++steps;
+  }
+  REQUIRE(!plate.state().soil_contact.empty());
+  const auto& ids = m.soil.get<field::GlobalId>();
+  std::map<global_id_t, Vec<2, double>> rows;
+  for (const auto& [i, a] : plate.state().soil_contact) rows[ids[i]] = a;
+  // Reverse both phases by hand (a reversal is its own inverse: new_index = order), then let
+  // the policy sort them back.
+  std::vector<index_t> soil(m.soil.owned_size()), water(m.water.owned_size());
+  std::iota(soil.rbegin(), soil.rend(), index_t(0));
+  std::iota(water.rbegin(), water.rend(), index_t(0));
+  m.reorder(soil, water);
+  box.on_reorder(m, soil, water);
+  step.sort_particles(m);
+  CHECK(step.sorts() == 1);
+  const auto& ids_after = m.soil.get<field::GlobalId>();
+  std::map<global_id_t, Vec<2, double>> rows_after;
+  for (const auto& [i, a] : plate.state().soil_contact) rows_after[ids_after[i]] = a;
+  CHECK(rows_after == rows);
 }

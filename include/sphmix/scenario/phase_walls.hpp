@@ -310,6 +310,13 @@ class PhaseGhostBox {
     for (auto& p : plates_) p.after_step(m, dt);
     removed_ += detail::remove_passed_water(m, walls_, removal_);
   }
+  /// The plates' contact rows follow a reorder of the particles (new_index[old]), as in
+  /// GhostBox: without it a sort (SteppingPolicyWith::sort_threshold) left the rows on the
+  /// particles that took the old indices.
+  template <class M>
+  void on_reorder(const M& m, const std::vector<index_t>& soil_new_index, const std::vector<index_t>& water_new_index) {
+    for (auto& p : plates_) p.on_reorder(m, soil_new_index, water_new_index);
+  }
 
  private:
   static std::vector<WallPlane<Dim, T>> planes_for(const std::vector<PhasePlane<Dim, T>>& walls,

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The test command (README): from a fresh clone on Debian 12, installs what is missing
 # (scripts/setup.sh; needs root or sudo), configures and builds the `release` preset
-# (g++, Release, -Werror; every public header also compiled on its own) and runs every test.
+# (g++, Release, -Werror) and runs every test.
 # Exits nonzero on any failure. Re-running reuses build/release.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main command (README): installs what is missing (scripts/setup.sh; needs root or sudo),
-# configures the `release` preset, builds only the main job's target (the tests, benchmarks and
-# header checks are the test command's: scripts/test.sh) and runs the main job. Extra arguments
+# configures the `release` preset, builds only the main job's target (the tests and benchmarks
+# are the test command's: scripts/test.sh) and runs the main job. Extra arguments
 # go to the job.
 #
 # The job is main_job below, the one place to change: the consolidation example with its

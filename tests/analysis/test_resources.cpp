@@ -80,6 +80,17 @@ void operator delete[](void* p, std::size_t, std::align_val_t a) noexcept { coun
 
 using namespace sphmix;
 
+// The sizes planned from the geometry alone are those of the built run; targets at the walls
+// and the plate see fewer neighbours than the interior's lattice count.
+static void check_planned_sizes(const RunSize& actual, const RunSize& planned) {
+  CHECK(actual.soil == planned.soil);
+  CHECK(actual.water == planned.water);
+  CHECK(actual.soil_halo == planned.soil_halo);
+  CHECK(actual.water_halo == planned.water_halo);
+  CHECK(actual.neighbours <= planned.neighbours);
+  CHECK(actual.neighbours >= 0.9 * planned.neighbours);
+}
+
 TEST_CASE("lattice neighbours and mirrored halo counts", "[resources]") {
   // 2-D, radius 2.64 spacings (h = 1.2 Δd, support 2h, skin 10 %): the centre, 4 at 1, 4 at √2,
   // 4 at 2, 8 at √5; √8 = 2.83 is beyond.
@@ -114,14 +125,7 @@ TEST_CASE("the estimate against the bytes a consolidation mixture allocates", "[
             m.water_soil.memory_bytes();
     sets = m.soil.memory_bytes() + m.water.memory_bytes();
   }
-  // The sizes planned from the geometry alone are those of the built run.
-  CHECK(actual.soil == planned.soil);
-  CHECK(actual.water == planned.water);
-  CHECK(actual.soil_halo == planned.soil_halo);
-  CHECK(actual.water_halo == planned.water_halo);
-  // Targets at the walls and the plate see fewer than the interior's lattice count.
-  CHECK(actual.neighbours <= planned.neighbours);
-  CHECK(actual.neighbours >= 0.9 * planned.neighbours);
+  check_planned_sizes(actual, planned);
 
   const MemoryEstimate e = estimate_memory<ConsolidationMixture>(planned);
   const MemoryEstimate from_actual = estimate_memory<ConsolidationMixture>(actual);
@@ -173,11 +177,7 @@ TEST_CASE("the estimate against the bytes a 3-D oedometer mixture allocates", "[
     held = live_bytes() - before;
     actual = run_size_of(m);
   }
-  CHECK(actual.soil == planned.soil);
-  CHECK(actual.soil_halo == planned.soil_halo);
-  CHECK(actual.water_halo == planned.water_halo);
-  CHECK(actual.neighbours <= planned.neighbours);
-  CHECK(actual.neighbours >= 0.9 * planned.neighbours);
+  check_planned_sizes(actual, planned);
   const MemoryEstimate e = estimate_memory<M3>(planned);
   INFO("3-D estimate " << e.steady() << " B (" << e.soil_per_particle << " B a soil particle, " << e.water_per_particle
                        << " B a water one), allocated " << held << " B");

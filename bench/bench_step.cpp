@@ -333,8 +333,7 @@ bool any_tension(const M& m) {
   const auto& s = m.soil.template get<sphmix::field::EffectiveStress>();
   for (const auto& si : s) {
     const sphmix::Mat<D, double> a = si.template topLeftCorner<D, D>();
-    Eigen::SelfAdjointEigenSolver<sphmix::Mat<D, double>> es(a, Eigen::EigenvaluesOnly);
-    if (es.eigenvalues().maxCoeff() > 0) return true;
+    if (sphmix::positive_part(a).cwiseAbs().maxCoeff() > 0) return true;
   }
   return false;
 }

@@ -2,6 +2,7 @@
 /// \file
 /// Umbrella header: everything sphmix ships.
 
+#include <sphmix/core/positive_part.hpp>
 #include <sphmix/core/types.hpp>
 #include <sphmix/kernel/concepts.hpp>
 #include <sphmix/kernel/cubic_spline.hpp>

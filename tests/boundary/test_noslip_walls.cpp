@@ -22,7 +22,7 @@ namespace {
 using WallStep = SteppingPolicy<Boundaries<MirrorWalls<2>>, terms::MassAndPorosity, terms::EffectiveStressRate,
                                 terms::EffectiveStressDivergence>;
 
-constexpr double kDd = 0.1, kWidth = 1.0, kHeight = 1.0;
+constexpr double kBoxSpacing = 0.1, kBoxWidth = 1.0, kBoxHeight = 1.0;
 constexpr double kNormal = -10e3;  // σ′_xx = σ′_yy = σ′_zz [Pa]
 constexpr double kTau = 5e3;       // σ′_xy [Pa]
 
@@ -37,14 +37,14 @@ struct ShearBox {
 // planes 0–3), at rest; one evaluation of the rates.
 ShearBox shear_box(Slip slip) {
   const Material mat;
-  auto m = make_block(mat, kDd, Vec<2, double>(0, 0), Vec<2, double>(kWidth, kHeight), false);
+  auto m = make_block(mat, kBoxSpacing, Vec<2, double>(0, 0), Vec<2, double>(kBoxWidth, kBoxHeight), false);
   Mat3<double> s = kNormal * Mat3<double>::Identity();
   s(0, 1) = s(1, 0) = kTau;
   for (index_t i = 0; i < m.soil.owned_size(); ++i) m.soil.get<field::EffectiveStress>(i) = s;
   std::vector<WallPlane<2>> walls{{Vec<2, double>(0, 0), Vec<2, double>(1, 0)},
-                                  {Vec<2, double>(kWidth, 0), Vec<2, double>(-1, 0)},
+                                  {Vec<2, double>(kBoxWidth, 0), Vec<2, double>(-1, 0)},
                                   {Vec<2, double>(0, 0), Vec<2, double>(0, 1)},
-                                  {Vec<2, double>(0, kHeight), Vec<2, double>(0, -1)}};
+                                  {Vec<2, double>(0, kBoxHeight), Vec<2, double>(0, -1)}};
   WallStep step(Boundaries<MirrorWalls<2>>(MirrorWalls<2>(walls, slip)), terms::MassAndPorosity{},
                 terms::EffectiveStressRate{}, terms::EffectiveStressDivergence{});
   step.evaluate(m);
@@ -55,7 +55,7 @@ ShearBox shear_box(Slip slip) {
   const auto& sig = m.soil.get<field::EffectiveStress>();
   const index_t owned = m.soil.owned_size();
   for (index_t i = 0; i < owned; ++i) out.max_acc = std::max(out.max_acc, m.soil_acc[i].norm());
-  out.acc_scale = kTau / (rho[0] * kDd);
+  out.acc_scale = kTau / (rho[0] * kBoxSpacing);
   // The pair force of EffectiveStressDivergence between an owned particle and a ghost of the
   // left wall (its images through that plane, alone or at a corner).
   for (index_t i = 0; i < owned; ++i) {
@@ -74,7 +74,7 @@ ShearBox shear_box(Slip slip) {
               "left wall's force (%.3f, %.3f) N/m (its own images: (%.3f, %.3f)), -(sigma'_xx, tau) H = (%.3f, %.3f)\n",
               slip == Slip::none ? "no-slip" : "free-slip", kNormal, kNormal, kTau, out.max_acc,
               out.max_acc / out.acc_scale, out.left_force.x(), out.left_force.y(), out.left_force_single.x(),
-              out.left_force_single.y(), -kNormal * kHeight, -kTau * kHeight);
+              out.left_force_single.y(), -kNormal * kBoxHeight, -kTau * kBoxHeight);
   return out;
 }
 
@@ -87,8 +87,8 @@ TEST_CASE("a no-slip box holds a uniform shear stress at rest: its walls carry t
   CHECK(b.max_acc <= 1e-9 * b.acc_scale);
   // The left wall's images exert the traction −(σ′_xx, τ) H on the soil: the normal part and the
   // shear.
-  CHECK(b.left_force.x() == Approx(-kNormal * kHeight).epsilon(1e-9));
-  CHECK(b.left_force.y() == Approx(-kTau * kHeight).epsilon(1e-9));
+  CHECK(b.left_force.x() == Approx(-kNormal * kBoxHeight).epsilon(1e-9));
+  CHECK(b.left_force.y() == Approx(-kTau * kBoxHeight).epsilon(1e-9));
 }
 
 TEST_CASE("a free-slip wall carries no shear", "[boundary][walls][slip]") {
@@ -96,7 +96,7 @@ TEST_CASE("a free-slip wall carries no shear", "[boundary][walls][slip]") {
   // Its own images (reflected stress, −τ) exert the normal traction and no tangential one, so
   // the shear beside the wall is not reacted and the wall columns accelerate along it. (The
   // corner images, reflected twice, carry +τ again.)
-  CHECK(b.left_force_single.y() == Approx(0).margin(1e-9 * kTau * kHeight));
+  CHECK(b.left_force_single.y() == Approx(0).margin(1e-9 * kTau * kBoxHeight));
   CHECK(b.max_acc >= 0.1 * b.acc_scale);
 }
 

@@ -23,19 +23,19 @@ using namespace sphmix;
 
 namespace {
 
-constexpr double kLambda = 5583e3, kShear = 8375e3, kRhoS = 2000, kN0 = 0.33;
+constexpr double kSoilLambda = 5583e3, kSoilShear = 8375e3, kSoilDensity = 2000, kSoilPorosity = 0.33;
 
 StandardMixture<2> make_dry_block(double dd, const Vec<2, double>& hi) {
   MixtureParameters<2> p;
   p.spacing = dd;
-  p.soil_grain_density = kRhoS;
-  StandardMixture<2> m(WendlandC2<2>(1.2 * dd), LinearElastic<>::from_lame(kLambda, kShear), TaitWater<>(1000, 97.5),
+  p.soil_grain_density = kSoilDensity;
+  StandardMixture<2> m(WendlandC2<2>(1.2 * dd), LinearElastic<>::from_lame(kSoilLambda, kSoilShear), TaitWater<>(1000, 97.5),
                        p);
   SaturatedBox<2> b;
   b.hi = hi;
   b.spacing = dd;
-  b.porosity = kN0;
-  b.grain_density = kRhoS;
+  b.porosity = kSoilPorosity;
+  b.grain_density = kSoilDensity;
   b.water = false;
   global_id_t id = 0;
   fill_saturated_box(b, m.soil, m.water, id);
@@ -146,7 +146,7 @@ TEST_CASE("tensile instability: a stretched lattice pairs up without the artific
 TEST_CASE("artificial stress: no force on an undisturbed lattice, also at a free surface", "[physics][tensile]") {
   set_threads(1);
   const double sigma = 5e3;  // Mandel's σ′_xx ≈ p₀ in magnitude
-  const double rho = (1 - kN0) * kRhoS, dd = 0.1;
+  const double rho = (1 - kSoilPorosity) * kSoilDensity, dd = 0.1;
   // Scale: the paper's pair force of one particle, ε σ/ρ² m |∇W(Δd)| ≈ ε σ/(ρ Δd) [m/s²].
   const double scale = 0.2 * sigma / (rho * dd);
   SECTION("paper's form: the truncated sum pulls the free surface outwards (the control)") {

@@ -16,7 +16,7 @@ namespace {
 
 // The paper's skeleton and water (λ, G, K_f = ρ̃ c_f², n, k, γ_w).
 constexpr double kLambda = 5.583e6, kShear = 8.375e6, kFluid = 1000.0 * 97.5 * 97.5, kPorosity = 0.33;
-constexpr double kConductivity = 0.01, kGammaW = 9810.0;
+constexpr double kConductivity = 0.01, kWaterUnitWeight = 9810.0;
 
 /// Finite differences for Mandel's strip 0 ≤ x ≤ a (symmetric about x = 0), from the field
 /// equations with incompressible grains (σ′ = σ + p I, tension positive):
@@ -114,27 +114,27 @@ TEST_CASE("Mandel: roots of tan(alpha) = C alpha lie in their intervals and sati
 
 TEST_CASE("Mandel: material constants, and the two forms of the consolidation coefficient agree",
           "[verification][mandel]") {
-  const Mandel m = Mandel::from_materials(10.0, kLambda, kShear, kFluid, kPorosity, kConductivity, kGammaW);
+  const Mandel m = Mandel::from_materials(10.0, kLambda, kShear, kFluid, kPorosity, kConductivity, kWaterUnitWeight);
   const double k = kLambda + 2 * kShear / 3, mb = kFluid / kPorosity, ku = k + mb;
   CHECK(m.skempton() == Approx(mb / ku).epsilon(1e-13));
   CHECK(m.drained_poisson() == Approx(kLambda / (2 * (kLambda + kShear))).epsilon(1e-13));
   CHECK(m.undrained_poisson() == Approx((3 * ku - 2 * kShear) / (2 * (3 * ku + kShear))).epsilon(1e-13));
   const double b = m.skempton(), nu = m.drained_poisson(), nuu = m.undrained_poisson();
-  const double kappa = kConductivity / kGammaW;
+  const double kappa = kConductivity / kWaterUnitWeight;
   const double cheng = 2 * kappa * b * b * kShear * (1 - nu) * (1 + nuu) * (1 + nuu) / (9 * (1 - nuu) * (nuu - nu));
   CHECK(m.consolidation_coefficient() == Approx(cheng).epsilon(1e-12));
   // Incompressible water: B = 1, ν_u = 1/2, c = κ(K + 4G/3).
-  const Mandel inc = Mandel::from_materials(10.0, kLambda, kShear, INFINITY, kPorosity, kConductivity, kGammaW);
+  const Mandel inc = Mandel::from_materials(10.0, kLambda, kShear, INFINITY, kPorosity, kConductivity, kWaterUnitWeight);
   CHECK(inc.skempton() == 1.0);
   CHECK(inc.undrained_poisson() == Approx(0.5).epsilon(1e-15));
   CHECK(inc.consolidation_coefficient() == Approx(kappa * (k + 4 * kShear / 3)).epsilon(1e-13));
 }
 
 TEST_CASE("Mandel: limits — undrained start, drained side, decay to zero", "[verification][mandel]") {
-  const Mandel m = Mandel::from_materials(10.0, kLambda, kShear, kFluid, kPorosity, kConductivity, kGammaW);
+  const Mandel m = Mandel::from_materials(10.0, kLambda, kShear, kFluid, kPorosity, kConductivity, kWaterUnitWeight);
   const double p0 = m.initial_ratio();
   // The undrained value from the field equations (the finite-difference model's ζ = 0 state).
-  const MandelFd fd{10.0, kLambda, kShear, kFluid, kPorosity, kConductivity / kGammaW};
+  const MandelFd fd{10.0, kLambda, kShear, kFluid, kPorosity, kConductivity / kWaterUnitWeight};
   CHECK(p0 == Approx(fd.undrained()).epsilon(1e-12));
   CHECK(m.p_step(0.0, 0.0) == p0);
   // Just after loading the whole strip is near p0 but for a boundary layer at the side; the
@@ -171,9 +171,9 @@ TEST_CASE("Mandel: the Mandel-Cryer overshoot for nu = 0.2 and incompressible co
 TEST_CASE("Mandel: the series matches an independent finite-difference solution (paper materials)",
           "[verification][mandel]") {
   const double a = 10.0;
-  const Mandel m = Mandel::from_materials(a, kLambda, kShear, kFluid, kPorosity, kConductivity, kGammaW);
+  const Mandel m = Mandel::from_materials(a, kLambda, kShear, kFluid, kPorosity, kConductivity, kWaterUnitWeight);
   const double p0 = m.initial_ratio();
-  const MandelFd fd{a, kLambda, kShear, kFluid, kPorosity, kConductivity / kGammaW};
+  const MandelFd fd{a, kLambda, kShear, kFluid, kPorosity, kConductivity / kWaterUnitWeight};
   const std::vector<double> times = {0.1, 0.3, 0.5, 1.0, 2.0, 4.0, 8.0};
   const std::vector<double> fractions = {0.0, 0.5, 0.9};
   const double dt = 2e-4;  // c dt/a² = 2.6e-5
@@ -196,7 +196,7 @@ TEST_CASE("Mandel: the series matches an independent finite-difference solution 
 }
 
 TEST_CASE("Mandel: Duhamel superposition reproduces the step response and is linear", "[verification][mandel]") {
-  const Mandel m = Mandel::from_materials(10.0, kLambda, kShear, kFluid, kPorosity, kConductivity, kGammaW);
+  const Mandel m = Mandel::from_materials(10.0, kLambda, kShear, kFluid, kPorosity, kConductivity, kWaterUnitWeight);
   const std::vector<double> x = {0.0, 5.0, 10.0};
   // A step of 15 kPa at t = 0.2 s.
   const LoadHistory step = LoadHistory::step(15e3, 0.2);
@@ -218,7 +218,7 @@ TEST_CASE("Mandel: Duhamel superposition reproduces the step response and is lin
 }
 
 TEST_CASE("Mandel: the incremental Duhamel sum agrees with the batch one", "[verification][mandel]") {
-  const Mandel m = Mandel::from_materials(5.0, kLambda, kShear, kFluid, kPorosity, 2e-3, kGammaW);
+  const Mandel m = Mandel::from_materials(5.0, kLambda, kShear, kFluid, kPorosity, 2e-3, kWaterUnitWeight);
   // A servo-like history: a smooth ramp over 0.3 s with a small oscillation, sampled every 1 ms.
   const double dt = 1e-3;
   sphmix::verification::MandelDuhamel inc(m, 0.0, 0.0, dt);

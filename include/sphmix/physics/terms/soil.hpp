@@ -5,9 +5,8 @@
 /// Conventions (physics/terms.hpp): σ′ tension positive, p compression positive; i, j soil,
 /// a, b water; V = m/ρ. Gather loops over owned particles, halo particles as neighbours.
 
+#include <sphmix/core/positive_part.hpp>
 #include <sphmix/physics/mixture.hpp>
-
-#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
@@ -134,13 +133,11 @@ struct SoilArtificialStress {
       T gersh = -std::numeric_limits<T>::infinity();
       for (int r = 0; r < D; ++r) gersh = std::max(gersh, si(r, r) + (si.row(r).cwiseAbs().sum() - std::abs(si(r, r))));
       if (gersh <= T(0)) return;
-      Eigen::SelfAdjointEigenSolver<Mat<D, T>> es(si);
-      Vec<D, T> rp = Vec<D, T>::Zero();
-      for (int k = 0; k < D; ++k) {
-        if (es.eigenvalues()[k] > T(0)) rp[k] = -T(epsilon) * es.eigenvalues()[k] / (rho[i] * rho[i]);
-      }
-      rt[i] = es.eigenvectors() * rp.asDiagonal() * es.eigenvectors().transpose();
-      active[i] = rp.squaredNorm() > T(0);
+      // R = −ε S₊/ρ² (S₊ the tensile part, in closed form: core/positive_part.hpp).
+      const Mat<D, T> tensile = positive_part(si);
+      if (!(tensile.cwiseAbs().maxCoeff() > T(0))) return;
+      rt[i] = (-T(epsilon) / (rho[i] * rho[i])) * tensile;
+      active[i] = 1;
     });
     if (std::find(active.begin(), active.end(), char(1)) == active.end()) return;
     const T wdd = m.kernel.value(m.params.spacing);

@@ -15,6 +15,9 @@ template <int Dim, Scalar T = double>
 class GhostBox {
  public:
   static constexpr const char* name = "ghost box";
+  static constexpr BoundaryHooks hooks =
+      BoundaryHooks::soil_halo | BoundaryHooks::water_halo | BoundaryHooks::after_evaluate | BoundaryHooks::constrain |
+      BoundaryHooks::constrain_predicted | BoundaryHooks::after_step | BoundaryHooks::on_reorder;
 
   GhostBox(std::vector<WallPlane<Dim, T>> walls, std::vector<Plate<Dim, T>> plates, Slip slip)
       : fixed_(walls.size()), walls_(with_plates(std::move(walls), plates), slip), plates_(std::move(plates)) {}

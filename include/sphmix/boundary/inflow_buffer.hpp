@@ -31,6 +31,7 @@
 /// the handler before any handler that copies water fields into the halo (water_halo order),
 /// and set the plane pressure with set_pressure() as the run goes.
 
+#include <sphmix/boundary/concepts.hpp>
 #include <sphmix/physics/mixture.hpp>
 
 #include <Eigen/LU>
@@ -50,6 +51,9 @@ template <int Dim, Scalar T = double>
 class InflowBuffer {
  public:
   static constexpr const char* name = "inflow buffer";
+  static constexpr BoundaryHooks hooks =
+      BoundaryHooks::water_halo | BoundaryHooks::after_evaluate | BoundaryHooks::constrain |
+      BoundaryHooks::constrain_predicted | BoundaryHooks::after_step;
   using vec = Vec<Dim, T>;
 
   struct Options {

@@ -38,6 +38,7 @@
 /// against −v_p for the wall's own images of the same particles; docs/model.md.)
 /// The same planes serve 2-D and 3-D.
 
+#include <sphmix/boundary/concepts.hpp>
 #include <sphmix/physics/mixture.hpp>
 
 #include <bit>
@@ -61,6 +62,7 @@ template <int Dim, Scalar T = double>
 class MirrorWalls {
  public:
   static constexpr const char* name = "ghost walls";
+  static constexpr BoundaryHooks hooks = BoundaryHooks::soil_halo | BoundaryHooks::water_halo;
 
   MirrorWalls(std::vector<WallPlane<Dim, T>> planes, Slip slip) : planes_(std::move(planes)), slip_(slip) {
     if (planes_.size() > 16) throw std::invalid_argument("MirrorWalls: at most 16 planes");

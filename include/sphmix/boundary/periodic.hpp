@@ -5,6 +5,7 @@
 /// combination of periods), and owned particles that leave the box re-enter on the other side.
 /// Physics code sees the images as ordinary neighbours: no special case anywhere.
 
+#include <sphmix/boundary/concepts.hpp>
 #include <sphmix/physics/mixture.hpp>
 
 #include <array>
@@ -16,6 +17,8 @@ template <int Dim, Scalar T = double>
 class PeriodicBox {
  public:
   static constexpr const char* name = "periodic box";
+  static constexpr BoundaryHooks hooks =
+      BoundaryHooks::soil_halo | BoundaryHooks::water_halo | BoundaryHooks::after_step;
 
   /// Periodic along every axis with periodic[d] true, over [lo[d], hi[d]).
   PeriodicBox(Vec<Dim, T> lo, Vec<Dim, T> hi, std::array<bool, Dim> periodic) : lo_(lo), hi_(hi), periodic_(periodic) {}

@@ -26,6 +26,7 @@
 /// a window τ, can be added for a ramped target; docs/model.md ("Servo plate") explains both and how the consolidation set-up
 /// chooses Z, T_i and k.
 
+#include <sphmix/boundary/concepts.hpp>
 #include <sphmix/boundary/mirror_wall.hpp>
 #include <sphmix/physics/mixture.hpp>
 
@@ -52,6 +53,9 @@ template <int Dim, Scalar T = double>
 class Plate {
  public:
   static constexpr const char* name = "contact plate";
+  static constexpr BoundaryHooks hooks =
+      BoundaryHooks::constrain | BoundaryHooks::constrain_predicted | BoundaryHooks::after_step |
+      BoundaryHooks::on_reorder;
 
   struct Options {
     Vec<Dim, T> point = Vec<Dim, T>::Zero();              ///< a point of the plate plane [m]

@@ -86,6 +86,8 @@ template <int Dim, Scalar T = double>
 class PhaseWalls {
  public:
   static constexpr const char* name = "phase walls";
+  static constexpr BoundaryHooks hooks =
+      BoundaryHooks::soil_halo | BoundaryHooks::water_halo | BoundaryHooks::after_step;
 
   PhaseWalls(const std::vector<PhasePlane<Dim, T>>& planes, Slip slip, T removal_distance = T(0))
       : planes_(planes),
@@ -254,6 +256,9 @@ template <int Dim, Scalar T = double>
 class PhaseGhostBox {
  public:
   static constexpr const char* name = "phase ghost box";
+  static constexpr BoundaryHooks hooks =
+      BoundaryHooks::soil_halo | BoundaryHooks::water_halo | BoundaryHooks::after_evaluate | BoundaryHooks::constrain |
+      BoundaryHooks::constrain_predicted | BoundaryHooks::after_step | BoundaryHooks::on_reorder;
 
   PhaseGhostBox(const std::vector<PhasePlane<Dim, T>>& walls, std::vector<Plate<Dim, T>> plates, Slip slip,
                 T removal_distance)

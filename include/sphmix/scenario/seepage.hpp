@@ -53,6 +53,9 @@ namespace sphmix {
 template <int Dim>
 struct GhostPlate {
   static constexpr const char* name = "ghost plate";
+  static constexpr BoundaryHooks hooks =
+      BoundaryHooks::after_evaluate | BoundaryHooks::constrain | BoundaryHooks::constrain_predicted |
+      BoundaryHooks::after_step;
   Plate<Dim> plate;
   unsigned bit = 0;
   bool keeps_water = false;
@@ -444,6 +447,7 @@ namespace terms {
 /// hydraulic gradient i exerts, without the pressure field that carries it).
 struct WaterBodyForce {
   static constexpr const char* name = "water body force";
+  static constexpr TermHooks hooks = TermHooks::none;
   Vec<2, double> acceleration = Vec<2, double>::Zero();
   template <class M>
   void accumulate(M& m) const {

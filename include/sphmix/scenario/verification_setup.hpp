@@ -109,6 +109,7 @@ namespace terms {
 template <int Dim>
 struct SurfaceTraction {
   static constexpr const char* name = "surface traction";
+  static constexpr TermHooks hooks = TermHooks::on_reorder;
   std::vector<index_t> particles;
   Vec<Dim, double> outward = Vec<Dim, double>::UnitY();
   double area = 1;

@@ -33,8 +33,19 @@ struct TimeStepChoice {
   std::string binding;  ///< "coupled wave (CFL)", "viscosity", "Darcy drag (explicit)", ...
 };
 
+/// Whether the handler or term `x` lists `hook` (boundary/concepts.hpp, physics/terms/force_term.hpp).
+template <class X, class Hook>
+constexpr bool has_hook(Hook hook) {
+  return lists(std::remove_cvref_t<X>::hooks, hook);
+}
+
 template <class... Handlers>
 struct Boundaries {
+  /// Every handler models BoundaryHandler over M, or a static_assert names the way it does not.
+  template <class M>
+  static constexpr bool check() {
+    return (check_boundary_handler<Handlers, M>() && ...);
+  }
   std::tuple<Handlers...> handlers;
   Boundaries() = default;
   explicit Boundaries(Handlers... h)
@@ -104,15 +115,14 @@ class SteppingPolicyWith {
   /// (m.rates_state) for restore_cached_rates.
   template <class M>
   void evaluate(M& m) {
-    static_assert((ForceTerm<Terms, M> && ...),
-                  "SteppingPolicy: every term must model ForceTerm (accumulate(m), name)");
+    static_assert((check_force_term<Terms, M>() && ...) && B::template check<M>());
     m.soil.clear_halo();
     m.water.clear_halo();
     if (kind() == IntegratorKind::velocity_verlet) record_rates_state(m);
     m.soil_halo.clear();
     m.water_halo.clear();
     boundaries_.each([&](auto& h) {
-      if constexpr (requires { h.soil_halo(m); }) h.soil_halo(m);
+      if constexpr (has_hook<decltype(h)>(BoundaryHooks::soil_halo)) h.soil_halo(m);
     });
     M::volumes(m.soil, m.soil_volume);
     const auto& xs = m.soil.template get<field::Position>();
@@ -133,7 +143,7 @@ class SteppingPolicyWith {
     m.update_water_porosity();
     m.update_pressure();
     boundaries_.each([&](auto& h) {
-      if constexpr (requires { h.water_halo(m); }) h.water_halo(m);
+      if constexpr (has_hook<decltype(h)>(BoundaryHooks::water_halo)) h.water_halo(m);
     });
     M::volumes(m.water, m.water_volume);
     if (m.lists_still_valid(m.water_search, xw, xs, m.soil.owned_size(), m.water_halo)) {
@@ -150,7 +160,7 @@ class SteppingPolicyWith {
     m.clear_rates();
     std::apply([&m](const auto&... t) { (t.accumulate(m), ...); }, terms_);
     boundaries_.each([&](auto& h) {
-      if constexpr (requires { h.after_evaluate(m); }) h.after_evaluate(m);
+      if constexpr (has_hook<decltype(h)>(BoundaryHooks::after_evaluate)) h.after_evaluate(m);
     });
   }
 
@@ -186,14 +196,14 @@ class SteppingPolicyWith {
         [&](const auto&... t) {
           (
               [&] {
-                if constexpr (requires { t.time_step_limit(m); })
+                if constexpr (has_hook<decltype(t)>(TermHooks::time_step_limit))
                   consider(double(T(0.5) * t.time_step_limit(m)), t.name);
               }(),
               ...);
         },
         terms_);
     boundaries_.each([&](const auto& h) {
-      if constexpr (requires { h.time_step_limit(m); }) consider(double(h.time_step_limit(m)), h.name);
+      if constexpr (has_hook<decltype(h)>(BoundaryHooks::time_step_limit)) consider(double(h.time_step_limit(m)), h.name);
     });
     return out;
   }
@@ -226,13 +236,13 @@ class SteppingPolicyWith {
     const std::vector<index_t> si = inverse_order(so);
     const std::vector<index_t> wi = inverse_order(wo);
     boundaries_.each([&](auto& h) {
-      if constexpr (requires { h.on_reorder(m, si, wi); }) h.on_reorder(m, si, wi);
+      if constexpr (has_hook<decltype(h)>(BoundaryHooks::on_reorder)) h.on_reorder(m, si, wi);
     });
     std::apply(
         [&](auto&... t) {
           (
               [&] {
-                if constexpr (requires { t.on_reorder(m, si, wi); }) t.on_reorder(m, si, wi);
+                if constexpr (has_hook<decltype(t)>(TermHooks::on_reorder)) t.on_reorder(m, si, wi);
               }(),
               ...);
         },
@@ -351,7 +361,7 @@ class SteppingPolicyWith {
   template <class M>
   void constrain(M& m, typename M::scalar_type dt) {
     boundaries_.each([&](auto& h) {
-      if constexpr (requires { h.constrain(m, dt); }) h.constrain(m, dt);
+      if constexpr (has_hook<decltype(h)>(BoundaryHooks::constrain)) h.constrain(m, dt);
     });
   }
 
@@ -359,7 +369,7 @@ class SteppingPolicyWith {
   template <class M>
   void constrain_predicted(M& m, typename M::scalar_type span) {
     boundaries_.each([&](auto& h) {
-      if constexpr (requires { h.constrain_predicted(m, span); }) h.constrain_predicted(m, span);
+      if constexpr (has_hook<decltype(h)>(BoundaryHooks::constrain_predicted)) h.constrain_predicted(m, span);
     });
   }
 
@@ -370,7 +380,7 @@ class SteppingPolicyWith {
     const index_t ns = m.soil.owned_size();
     const index_t nw = m.water.owned_size();
     boundaries_.each([&](auto& h) {
-      if constexpr (requires { h.after_step(m, dt); }) h.after_step(m, dt);
+      if constexpr (has_hook<decltype(h)>(BoundaryHooks::after_step)) h.after_step(m, dt);
     });
     // A handler that removed or reordered particles invalidates the cached rates.
     if (m.soil.owned_size() != ns || m.water.owned_size() != nw) cached_ = false;
@@ -528,7 +538,7 @@ class SteppingPolicyWith {
         [&](const auto&... t) {
           (
               [&] {
-                if constexpr (requires { t.implicit_update(m, dt, vs, vw); }) t.implicit_update(m, dt, vs, vw);
+                if constexpr (has_hook<decltype(t)>(TermHooks::implicit_update)) t.implicit_update(m, dt, vs, vw);
               }(),
               ...);
         },

@@ -5,6 +5,7 @@
 /// a, b water; V = m/ρ. Gather loops over owned particles, halo particles as neighbours.
 
 #include <sphmix/physics/mixture.hpp>
+#include <sphmix/physics/terms/force_term.hpp>
 
 #include <cmath>
 
@@ -26,6 +27,7 @@ T monaghan_viscosity(T vx, T r2, T h, T c, T rho_mean, T alpha, T beta) {
 /// root per approaching pair was a third of the term's time), c_f for water.
 struct ArtificialViscosity {
   static constexpr const char* name = "artificial viscosity";
+  static constexpr TermHooks hooks = TermHooks::none;
   bool soil = true;
   double alpha = 0.1;
   double beta = 1.0;

@@ -5,6 +5,7 @@
 /// a, b water; V = m/ρ. Gather loops over owned particles, halo particles as neighbours.
 
 #include <sphmix/physics/mixture.hpp>
+#include <sphmix/physics/terms/force_term.hpp>
 
 namespace sphmix {
 namespace terms {
@@ -12,6 +13,7 @@ namespace terms {
 /// Body force: dv/dt += g for both phases.
 struct Gravity {
   static constexpr const char* name = "gravity";
+  static constexpr TermHooks hooks = TermHooks::none;
   template <class M>
   void accumulate(M& m) const {
     const auto g = m.params.gravity;

@@ -7,6 +7,7 @@
 /// a, b water; V = m/ρ. Gather loops over owned particles, halo particles as neighbours.
 
 #include <sphmix/physics/mixture.hpp>
+#include <sphmix/physics/terms/force_term.hpp>
 
 #include <bit>
 #include <cmath>
@@ -35,6 +36,7 @@ namespace terms {
 /// conserved exactly.
 struct PorePressureCoupling {
   static constexpr const char* name = "pore pressure coupling";
+  static constexpr TermHooks hooks = TermHooks::none;
   template <class M>
   void accumulate(M& m) const {
     using T = typename M::scalar_type;
@@ -219,6 +221,7 @@ enum class DragIntegration { explicit_, implicit };
 /// velocity, stable for any Δt, and it reproduces Darcy's steady state exactly.
 struct DarcyDrag {
   static constexpr const char* name = "Darcy drag";
+  static constexpr TermHooks hooks = TermHooks::implicit_update | TermHooks::time_step_limit;
   DragIntegration integration = DragIntegration::implicit;
 
   explicit DarcyDrag(DragIntegration how = DragIntegration::implicit) : integration(how) {}

@@ -5,6 +5,7 @@
 /// a, b water; V = m/ρ. Gather loops over owned particles, halo particles as neighbours.
 
 #include <sphmix/physics/mixture.hpp>
+#include <sphmix/physics/terms/force_term.hpp>
 
 #include <cmath>
 
@@ -20,6 +21,7 @@ namespace terms {
 /// porosity use the same divergence, so ρ_s = (1 − n) ρ̃_s is kept to round-off.
 struct MassAndPorosity {
   static constexpr const char* name = "mass and porosity rates";
+  static constexpr TermHooks hooks = TermHooks::none;
   template <class M>
   void accumulate(M& m) const {
     using T = typename M::scalar_type;
@@ -58,6 +60,7 @@ enum class DiffusionForm { paper, antuono };
 /// pore-volume loss, against 0.75 % with the copy). Halo gradients are their sources' reflected.
 struct DensityDiffusion {
   static constexpr const char* name = "delta-SPH density diffusion";
+  static constexpr TermHooks hooks = TermHooks::none;
   double delta = 0.1;
   DiffusionForm form = DiffusionForm::antuono;
 

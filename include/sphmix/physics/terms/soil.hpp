@@ -7,6 +7,7 @@
 
 #include <sphmix/core/positive_part.hpp>
 #include <sphmix/physics/mixture.hpp>
+#include <sphmix/physics/terms/force_term.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -18,6 +19,7 @@ namespace terms {
 /// Elastic effective-stress rate from the constitutive law (eq. 21–22 with Jaumann rotation).
 struct EffectiveStressRate {
   static constexpr const char* name = "effective stress rate";
+  static constexpr TermHooks hooks = TermHooks::none;
   template <class M>
   void accumulate(M& m) const {
     const auto& s = m.soil.template get<field::EffectiveStress>();
@@ -41,6 +43,7 @@ struct EffectiveStressRate {
 /// h = 1.2 Δd) as the pair average did. The water's pressure forces keep the pair average.
 struct EffectiveStressDivergence {
   static constexpr const char* name = "effective stress divergence";
+  static constexpr TermHooks hooks = TermHooks::none;
   template <class M>
   void accumulate(M& m) const {
     constexpr int D = M::dim;
@@ -105,6 +108,7 @@ enum class ArtificialStressForm { paper, lattice_free };
 /// the default needs the validation tables run again (an open item, docs/validation.md).
 struct SoilArtificialStress {
   static constexpr const char* name = "soil artificial stress";
+  static constexpr TermHooks hooks = TermHooks::none;
   double epsilon = 0.2;
   ArtificialStressForm form = ArtificialStressForm::paper;
 

@@ -5,6 +5,7 @@
 /// a, b water; V = m/ρ. Gather loops over owned particles, halo particles as neighbours.
 
 #include <sphmix/physics/mixture.hpp>
+#include <sphmix/physics/terms/force_term.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -41,6 +42,7 @@ enum class PressureGradientForm { sum, difference };
 /// drained plate (whose −p ghosts make p pass through zero). The default is the sum form.
 struct WaterPressureGradient {
   static constexpr const char* name = "water pressure gradient";
+  static constexpr TermHooks hooks = TermHooks::none;
   PressureGradientForm form = PressureGradientForm::sum;
 
   template <class M>
@@ -92,6 +94,7 @@ struct WaterPressureGradient {
 /// R = ε|p|/ρ² where p < 0, else 0.
 struct WaterArtificialPressure {
   static constexpr const char* name = "water artificial pressure";
+  static constexpr TermHooks hooks = TermHooks::none;
   double epsilon = 0.2;
   template <class M>
   void accumulate(M& m) const {
@@ -137,6 +140,7 @@ struct WaterArtificialPressure {
 /// Halo copies take the τ of the particle they image.
 struct WaterViscousStress {
   static constexpr const char* name = "water viscous stress";
+  static constexpr TermHooks hooks = TermHooks::time_step_limit;
   template <class M>
   void accumulate(M& m) const {
     using T = typename M::scalar_type;

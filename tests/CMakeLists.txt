@@ -52,7 +52,8 @@ function(sphmix_add_test_group exe)
   set_target_properties(${exe} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   foreach(name IN LISTS names)
     sphmix_test_filter(spec ${_sources_of_${name}})
-    add_test(NAME ${name} COMMAND ${exe} --filenames-as-tags "${spec}")
+    # --warn NoTests: a filter that selects nothing (a renamed file) fails instead of passing.
+    add_test(NAME ${name} COMMAND ${exe} --filenames-as-tags --warn NoTests "${spec}")
     # ctest runs two tests at a time on this project's 2-core CI machine: each test gets one
     # OpenMP thread (tests that compare thread counts set them explicitly), and idle threads
     # sleep instead of spinning, so that a test never waits on a thread whose core is taken.
@@ -81,6 +82,7 @@ sphmix_add_test_group(test_unit LABELS unit TESTS
   test_operators operators/test_operators.cpp
   test_concepts core/test_concepts.cpp
   test_core core/test_positive_part.cpp
+  test_step step/test_stepping.cpp
   test_io io/test_atomic_file.cpp
   test_io io/test_csv.cpp
   test_io io/test_vtu.cpp

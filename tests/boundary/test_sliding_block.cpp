@@ -175,7 +175,9 @@ TEST_CASE("a block on a plane with tan(theta) > mu slides at g (sin - mu cos)", 
 // In 3-D every particle of this block is within a support of a free face: it held only once
 // the stress divergence was made the adjoint of the velocity gradient (terms.hpp); with the
 // pair-averaged correction it crept 10.9 times its elastic bound and, 0.6 m deep, bounced.
-TEST_CASE("3-D: a block on a plane sticks when tan(theta) <= mu", "[boundary][contact][friction][3d]") {
+// [long]: the sanitizer build leaves this case out (minutes there); the 2-D stick case runs the
+// same contact code on its sticking branch, and the 3-D slide case the same 3-D block.
+TEST_CASE("3-D: a block on a plane sticks when tan(theta) <= mu", "[boundary][contact][friction][3d][long]") {
   check_stick<3>();
 }
 TEST_CASE("3-D: a block on a plane slides at g (sin - mu cos) when tan(theta) > mu",

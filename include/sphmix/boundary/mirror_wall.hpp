@@ -43,6 +43,7 @@
 
 #include <bit>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace sphmix {
@@ -66,7 +67,14 @@ class MirrorWalls {
 
   MirrorWalls(std::vector<WallPlane<Dim, T>> planes, Slip slip) : planes_(std::move(planes)), slip_(slip) {
     if (planes_.size() > 16) throw std::invalid_argument("MirrorWalls: at most 16 planes");
-    for (auto& p : planes_) p.normal.normalize();
+    for (std::size_t k = 0; k < planes_.size(); ++k) {
+      auto& p = planes_[k];
+      // A zero or non-finite normal would normalise to NaN and mirror every ghost to NaN.
+      if (!p.normal.allFinite() || !(p.normal.norm() > T(0)) || !p.point.allFinite())
+        throw std::invalid_argument("MirrorWalls: plane " + std::to_string(k) +
+                                    " needs a finite point and a finite, non-zero normal");
+      p.normal.normalize();
+    }
   }
 
   [[nodiscard]] const std::vector<WallPlane<Dim, T>>& planes() const { return planes_; }

@@ -34,6 +34,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -77,6 +78,8 @@ class Plate {
   };
 
   explicit Plate(Options o) : o_(std::move(o)) {
+    if (!o_.normal.allFinite() || !(o_.normal.norm() > T(0)) || !o_.point.allFinite())
+      throw std::invalid_argument("Plate: needs a finite point and a finite, non-zero normal");
     o_.normal.normalize();
     if (!(o_.penetration_factor >= T(0) && o_.penetration_factor < T(1))) {
       throw std::invalid_argument("Plate: the penetration factor must be in [0, 1)");

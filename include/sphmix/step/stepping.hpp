@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <concepts>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -39,6 +40,25 @@ constexpr bool has_hook(Hook hook) {
   return lists(std::remove_cvref_t<X>::hooks, hook);
 }
 
+namespace detail {
+template <class H>
+concept HoldsPlates = requires(H& h) {
+  h.plates()[0];
+  h.plates().size();
+};
+template <class H, bool = HoldsPlates<H>>
+struct PlateTypeOf {};
+template <class H>
+struct PlateTypeOf<H, true> {
+  using type = std::remove_cvref_t<decltype(std::declval<H&>().plates()[0])>;
+};
+// The plate type of the first handler that holds plates.
+template <class... Hs>
+struct FirstPlateType;
+template <class H, class... Hs>
+struct FirstPlateType<H, Hs...> : std::conditional_t<HoldsPlates<H>, PlateTypeOf<H>, FirstPlateType<Hs...>> {};
+}  // namespace detail
+
 template <class... Handlers>
 struct Boundaries {
   /// Every handler models BoundaryHandler over M, or a static_assert names the way it does not.
@@ -59,6 +79,47 @@ struct Boundaries {
   void each(F&& f) const {
     std::apply([&f](const auto&... h) { (f(h), ...); }, handlers);
   }
+
+  /// The i-th plate of the handlers that hold plates (`plates()`), counted in handler order.
+  [[nodiscard]] auto& plate(std::size_t i)
+    requires(detail::HoldsPlates<Handlers> || ...)
+  {
+    using P = typename detail::FirstPlateType<Handlers...>::type;
+    P* found = nullptr;
+    std::size_t seen = 0;
+    each([&](auto& h) {
+      if constexpr (detail::HoldsPlates<std::remove_cvref_t<decltype(h)>>) {
+        auto& ps = h.plates();
+        if constexpr (std::is_same_v<std::remove_cvref_t<decltype(ps[0])>, P>) {
+          if (!found && i < seen + ps.size()) found = &ps[i - seen];
+          seen += ps.size();
+        }
+      }
+    });
+    if (!found)
+      throw std::out_of_range("sphmix: Boundaries::plate(" + std::to_string(i) + "): the boundaries hold " +
+                              std::to_string(seen) + " plate(s)");
+    return *found;
+  }
+};
+
+namespace detail {
+template <class B>
+struct IsBoundaries : std::false_type {};
+template <class... Handlers>
+struct IsBoundaries<Boundaries<Handlers...>> : std::true_type {};
+}  // namespace detail
+
+/// The boundaries of a policy: a Boundaries<Handler...> pack (possibly empty).
+template <class B>
+concept BoundaryPack = detail::IsBoundaries<B>::value;
+
+/// What the policy's head asks of a term type before it knows the mixture: a name and the list
+/// of its hooks (physics/terms/force_term.hpp). The rest of ForceTerm is checked by evaluate.
+template <class T>
+concept TermDeclaration = requires {
+  { T::name } -> std::convertible_to<const char*>;
+  { T::hooks } -> std::convertible_to<TermHooks>;
 };
 
 /// Integrators (policy tags), both second order.
@@ -79,7 +140,13 @@ enum class IntegratorKind { midpoint, velocity_verlet };
 /// so this costs little more code than one of them.
 struct ChosenIntegrator {};
 
+/// The integrator tags a policy accepts.
+template <class I>
+concept IntegratorTag =
+    std::same_as<I, Midpoint> || std::same_as<I, VelocityVerlet> || std::same_as<I, ChosenIntegrator>;
+
 template <class Integrator, class B, class... Terms>
+  requires IntegratorTag<Integrator> && BoundaryPack<B> && (TermDeclaration<Terms> && ...)
 class SteppingPolicyWith {
  public:
   /// CFL number C in Δt = C h / (c_u + |v|_max).
@@ -89,8 +156,19 @@ class SteppingPolicyWith {
       std::is_same_v<Integrator, VelocityVerlet> ? IntegratorKind::velocity_verlet : IntegratorKind::midpoint;
 
   SteppingPolicyWith() = default;
+  /// The boundaries and every term, in the order of the type list.
   explicit SteppingPolicyWith(B boundaries, Terms... terms)
       : boundaries_(std::move(boundaries)), terms_(std::move(terms)...) {}
+  /// The boundaries, then any of the terms in any order (each at most once): a term not given
+  /// is default-constructed, so that `PaperMixtureStep<B>(boundaries)` is the paper's assembly.
+  template <class... Given>
+  explicit SteppingPolicyWith(B boundaries, Given... given)
+      : boundaries_(std::move(boundaries)), terms_(pick<Terms>(given...)...) {
+    static_assert((given_once<Given, Given...>() && ...));
+  }
+
+  /// The i-th plate of the boundaries (Boundaries::plate).
+  [[nodiscard]] auto& plate(std::size_t i) { return boundaries_.plate(i); }
 
   [[nodiscard]] B& boundaries() { return boundaries_; }
   [[nodiscard]] const B& boundaries() const { return boundaries_; }
@@ -546,6 +624,31 @@ class SteppingPolicyWith {
   }
 
  private:
+  // A constructor argument is one of the terms, given once; each failure names the argument's
+  // type in the instantiation it reports.
+  template <class G, class... All>
+  static constexpr bool given_once() {
+    static_assert((std::is_same_v<G, Terms> || ...),
+                  "SteppingPolicy: a constructor argument after the boundaries is not one of the policy's terms "
+                  "(its type is the G of this instantiation)");
+    static_assert((std::size_t(std::is_same_v<G, All>) + ...) == 1,
+                  "SteppingPolicy: a term is given twice to the constructor (its type is the G of this "
+                  "instantiation)");
+    return true;
+  }
+  // The argument of type T, or T{} when none is given.
+  template <class T, class... Given>
+  static T pick(Given&... given) {
+    if constexpr ((std::is_same_v<T, Given> || ...)) {
+      return std::get<T&>(std::tie(given...));
+    } else {
+      static_assert(std::is_default_constructible_v<T>,
+                    "SteppingPolicy: a term that cannot be default-constructed must be given to the constructor "
+                    "(its type is the T of this instantiation)");
+      return T{};
+    }
+  }
+
   // v += dt·a, then the implicit corrections of every term that has one.
   template <class M>
   void kick(M& m, typename M::scalar_type dt) {

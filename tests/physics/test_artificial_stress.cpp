@@ -29,8 +29,8 @@ StandardMixture<2> make_dry_block(double dd, const Vec<2, double>& hi) {
   MixtureParameters<2> p;
   p.spacing = dd;
   p.soil_grain_density = kSoilDensity;
-  StandardMixture<2> m(WendlandC2<2>(1.2 * dd), LinearElastic<>::from_lame(kSoilLambda, kSoilShear), TaitWater<>(1000, 97.5),
-                       p);
+  StandardMixture<2> m(WendlandC2<2>(1.2 * dd), LinearElastic<>::from_lame(kSoilLambda, kSoilShear),
+                       TaitWater<>(1000, 97.5), p);
   SaturatedBox<2> b;
   b.hi = hi;
   b.spacing = dd;

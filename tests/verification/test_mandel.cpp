@@ -124,7 +124,8 @@ TEST_CASE("Mandel: material constants, and the two forms of the consolidation co
   const double cheng = 2 * kappa * b * b * kShear * (1 - nu) * (1 + nuu) * (1 + nuu) / (9 * (1 - nuu) * (nuu - nu));
   CHECK(m.consolidation_coefficient() == Approx(cheng).epsilon(1e-12));
   // Incompressible water: B = 1, ν_u = 1/2, c = κ(K + 4G/3).
-  const Mandel inc = Mandel::from_materials(10.0, kLambda, kShear, INFINITY, kPorosity, kConductivity, kWaterUnitWeight);
+  const Mandel inc =
+      Mandel::from_materials(10.0, kLambda, kShear, INFINITY, kPorosity, kConductivity, kWaterUnitWeight);
   CHECK(inc.skempton() == 1.0);
   CHECK(inc.undrained_poisson() == Approx(0.5).epsilon(1e-15));
   CHECK(inc.consolidation_coefficient() == Approx(kappa * (k + 4 * kShear / 3)).epsilon(1e-13));

@@ -281,7 +281,8 @@ class SteppingPolicyWith {
         },
         terms_);
     boundaries_.each([&](const auto& h) {
-      if constexpr (has_hook<decltype(h)>(BoundaryHooks::time_step_limit)) consider(double(h.time_step_limit(m)), h.name);
+      if constexpr (has_hook<decltype(h)>(BoundaryHooks::time_step_limit))
+        consider(double(h.time_step_limit(m)), h.name);
     });
     return out;
   }

@@ -567,6 +567,9 @@ def main():
     ap.add_argument("--reuse", action="store_true",
                     help="do not rerun a case whose scenario and binary match its last run in the work directory")
     ap.add_argument("--list", action="store_true", help="list the cases with their end times and estimated cost")
+    ap.add_argument("--set", action="append", default=[], metavar="TABLE.KEY=VALUE",
+                    help="change a key of paper.toml in every case before the case's own changes, e.g. "
+                         "numerics.drag=explicit (a TOML value: strings quoted or bare); repeatable")
     docs = ap.add_mutually_exclusive_group()
     docs.add_argument("--update-docs", action="store_true", help="write the table into docs/ also for a subset")
     docs.add_argument("--no-docs", action="store_true", help="do not write into docs/ even for the full sweep")
@@ -575,6 +578,18 @@ def main():
         ap.error("--jobs must be 1 or 2")
 
     paper = load_paper()
+    for item in a.set:
+        key, sep, text = item.partition("=")
+        if not sep:
+            ap.error(f"--set {item!r}: expected TABLE.KEY=VALUE")
+        try:
+            value = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = text  # a bare word: a string
+        try:
+            put(paper, key.strip(), value)
+        except (KeyError, TypeError) as e:
+            ap.error(f"--set {item!r}: {e}")
     cases = design()
     if a.subset == "ci":
         by_name = {c.name: c for c in cases}

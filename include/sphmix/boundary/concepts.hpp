@@ -27,8 +27,15 @@ enum class BoundaryHooks : unsigned {
   water_halo = 1u << 1,
   /// `after_evaluate(m)`: measure what the halo exerts (plate stress), with halo and cells live.
   after_evaluate = 1u << 2,
-  /// `constrain(m, dt)`: correct owned velocities after the kick (contact), with the state at
-  /// the start of the step in m.x0_soil, m.v0_soil, m.x0_water, m.v0_water.
+  /// `contact(m, dt)`: contact constraints on the owned velocities after the kick's explicit
+  /// part, before its implicit corrections (the drag), with the state at the start of the step
+  /// in m.x0_soil, m.v0_soil, m.x0_water, m.v0_water. A particle a contact sets the velocity of
+  /// is marked in m.soil_pinned / m.water_pinned: the implicit corrections then hold it, and
+  /// leave the momentum they would have given it in m.*_pinned_impulse for the contact to take
+  /// up (in after_step).
+  contact = 1u << 8,
+  /// `constrain(m, dt)`: kinematic constraints on the owned velocities after the kick and its
+  /// implicit corrections (an inflow buffer following its first row), with the same state.
   constrain = 1u << 3,
   /// `constrain_predicted(m, span)` (const): the same correction, unrecorded, on velocities an
   /// integrator predicts inside a step before it evaluates rates from them.
@@ -58,6 +65,8 @@ concept HasWaterHalo = requires(H& h, M& m) { h.water_halo(m); };
 template <class H, class M>
 concept HasAfterEvaluate = requires(H& h, M& m) { h.after_evaluate(m); };
 template <class H, class M>
+concept HasContact = requires(H& h, M& m, typename M::scalar_type dt) { h.contact(m, dt); };
+template <class H, class M>
 concept HasConstrain = requires(H& h, M& m, typename M::scalar_type dt) { h.constrain(m, dt); };
 template <class H, class M>
 concept HasConstrainPredicted =
@@ -86,6 +95,7 @@ constexpr bool boundary_hooks_consistent() {
   return lists(s, BoundaryHooks::soil_halo) == HasSoilHalo<H, M> &&
          lists(s, BoundaryHooks::water_halo) == HasWaterHalo<H, M> &&
          lists(s, BoundaryHooks::after_evaluate) == HasAfterEvaluate<H, M> &&
+         lists(s, BoundaryHooks::contact) == HasContact<H, M> &&
          lists(s, BoundaryHooks::constrain) == HasConstrain<H, M> &&
          lists(s, BoundaryHooks::constrain_predicted) == HasConstrainPredicted<H, M> &&
          lists(s, BoundaryHooks::after_step) == HasAfterStep<H, M> &&
@@ -121,6 +131,10 @@ constexpr bool check_boundary_handler() {
                   "BoundaryHandler: 'after_evaluate' is listed in hooks but the handler has no after_evaluate(m)");
     static_assert(lists(s, BoundaryHooks::after_evaluate) || !detail::HasAfterEvaluate<D, M>,
                   "BoundaryHandler: the handler has after_evaluate(m) but does not list BoundaryHooks::after_evaluate");
+    static_assert(!lists(s, BoundaryHooks::contact) || detail::HasContact<D, M>,
+                  "BoundaryHandler: 'contact' is listed in hooks but the handler has no contact(m, dt)");
+    static_assert(lists(s, BoundaryHooks::contact) || !detail::HasContact<D, M>,
+                  "BoundaryHandler: the handler has contact(m, dt) but does not list BoundaryHooks::contact");
     static_assert(!lists(s, BoundaryHooks::constrain) || detail::HasConstrain<D, M>,
                   "BoundaryHandler: 'constrain' is listed in hooks but the handler has no constrain(m, dt)");
     static_assert(lists(s, BoundaryHooks::constrain) || !detail::HasConstrain<D, M>,

@@ -16,7 +16,7 @@ class GhostBox {
  public:
   static constexpr const char* name = "ghost box";
   static constexpr BoundaryHooks hooks =
-      BoundaryHooks::soil_halo | BoundaryHooks::water_halo | BoundaryHooks::after_evaluate | BoundaryHooks::constrain |
+      BoundaryHooks::soil_halo | BoundaryHooks::water_halo | BoundaryHooks::after_evaluate | BoundaryHooks::contact |
       BoundaryHooks::constrain_predicted | BoundaryHooks::after_step | BoundaryHooks::on_reorder;
 
   GhostBox(std::vector<WallPlane<Dim, T>> walls, std::vector<Plate<Dim, T>> plates, Slip slip)
@@ -41,8 +41,8 @@ class GhostBox {
     for (std::size_t k = 0; k < plates_.size(); ++k) plates_[k].measure_ghost_force(m, 1u << (fixed_ + k));
   }
   template <class M>
-  void constrain(M& m, T dt) {
-    for (auto& p : plates_) p.constrain(m, dt);
+  void contact(M& m, T dt) {
+    for (auto& p : plates_) p.contact(m, dt);
   }
   template <class M>
   void constrain_predicted(M& m, T span) const {

@@ -55,7 +55,7 @@ class Plate {
  public:
   static constexpr const char* name = "contact plate";
   static constexpr BoundaryHooks hooks =
-      BoundaryHooks::constrain | BoundaryHooks::constrain_predicted | BoundaryHooks::after_step |
+      BoundaryHooks::contact | BoundaryHooks::constrain_predicted | BoundaryHooks::after_step |
       BoundaryHooks::on_reorder;
 
   struct Options {
@@ -99,20 +99,21 @@ class Plate {
     T removed_mass = T(0);
     T max_penetration = T(0);
     T servo_integral = T(0);
+    T pinned_stress = T(0);  ///< the last step's stress from the pinned particles' drag impulse
     std::vector<PlateRecord<T>> history;
     std::vector<std::pair<index_t, Vec<Dim, T>>> soil_contact, water_contact;  ///< last step's contact Δv/Δt
     std::pair<index_t, index_t> contact_sizes{std::numeric_limits<index_t>::max(), 0};
   };
   [[nodiscard]] State state() const {
     return {o_.point,      origin_,  reaction_, velocity_,     ghost_force_,   stress_,        removed_mass_,
-            max_pen_,      integral_, history_, soil_contact_, water_contact_, contact_sizes_};
+            max_pen_,      integral_, pinned_stress_, history_, soil_contact_, water_contact_, contact_sizes_};
   }
   /// state() without the history. The history only grows, so a snapshot taken every step (the
   /// last good state a blow-up falls back to) needs only its length: copying the whole history
   /// each step made the paper case's 11 669 steps quadratic (≈ 0.7 s of memcpy).
   [[nodiscard]] State state_without_history() const {
     return {o_.point,      origin_,  reaction_, velocity_,     ghost_force_,   stress_,        removed_mass_,
-            max_pen_,      integral_, {},       soil_contact_, water_contact_, contact_sizes_};
+            max_pen_,      integral_, pinned_stress_, {},       soil_contact_, water_contact_, contact_sizes_};
   }
   void set_state(State st) {
     o_.point = st.point;
@@ -124,6 +125,7 @@ class Plate {
     removed_mass_ = st.removed_mass;
     max_pen_ = st.max_penetration;
     integral_ = st.servo_integral;
+    pinned_stress_ = st.pinned_stress;
     history_ = std::move(st.history);
     soil_contact_ = std::move(st.soil_contact);
     water_contact_ = std::move(st.water_contact);
@@ -218,7 +220,7 @@ class Plate {
   }
 
   template <class M>
-  void constrain(M& m, T dt) {
+  void contact(M& m, T dt) {
     const T t_mid = m.time + T(0.5) * dt;
     const T target = o_.target(t_mid);
     T gain = T(0);
@@ -228,12 +230,17 @@ class Plate {
     T fn_sum = T(0);
     soil_contact_.clear();
     water_contact_.clear();
-    contact(m.soil, m.x0_soil, m.v0_soil, dt, m.drift_weight, vplate, force, fn_sum, soil_contact_);
-    if (!o_.porous) contact(m.water, m.x0_water, m.v0_water, dt, m.drift_weight, vplate, force, fn_sum, water_contact_);
+    contact(m.soil, m.x0_soil, m.v0_soil, dt, m.drift_weight, vplate, force, fn_sum, soil_contact_, m.soil_pinned);
+    if (!o_.porous)
+      contact(m.water, m.x0_water, m.v0_water, dt, m.drift_weight, vplate, force, fn_sum, water_contact_,
+              m.water_pinned);
     contact_sizes_ = {m.soil.owned_size(), m.water.owned_size()};
     velocity_ = vplate;
     reaction_ = -(force + ghost_force_);
-    stress_ = (fn_sum + ghost_force_.dot(o_.normal)) / o_.area;
+    contact_stress_ = (fn_sum + ghost_force_.dot(o_.normal)) / o_.area;
+    // The pinned particles' share of this step is known after the drag (after_step); until
+    // then the last step's stands in for it.
+    stress_ = contact_stress_ + pinned_stress_;
     // Integral action only within the band around the target (conditional integration): larger
     // errors are transients (the first wave out and back, the gap closing before the plate
     // touches), which the dashpot term handles, and integrating them winds the plate up into
@@ -273,7 +280,8 @@ class Plate {
   }
 
   template <class M>
-  void after_step(M& m, T) {
+  void after_step(M& m, T dt) {
+    take_up_pinned_impulse(m, dt);
     // Penetration check (diagnostic: should never exceed what ς allows).
     const auto& xs = m.soil.template get<field::Position>();
     for (index_t i = 0; i < m.soil.owned_size(); ++i) {
@@ -353,7 +361,9 @@ class Plate {
     // f(s) = s + K Σ_active b_i (s − s_i) − R, R = K (σ_g − σ_ghost) + I, is continuous and
     // increasing: the root is in the first interval whose linear root lies below the next
     // activation speed.
-    T rhs = gain * (target - ghost_force_.dot(o_.normal) / o_.area) + integral_;
+    // The ghosts' share and the pinned particles' (the last step's of both) are stresses the
+    // plate exerts whatever its speed.
+    T rhs = gain * (target - ghost_force_.dot(o_.normal) / o_.area - pinned_stress_) + integral_;
     // The feed-forward: σ_g's rate over the window τ ending at the step's end (times before 0
     // count as 0: the load starts there). This step's rate alone (τ = 0) starts the plate at
     // the full quasi-static speed the moment a ramp begins, and a column that has not yet felt
@@ -390,7 +400,7 @@ class Plate {
   template <class Set>
   void contact(Set& set, const std::vector<Vec<Dim, T>>& x0, const std::vector<Vec<Dim, T>>& v0, T dt, T c,
                const Vec<Dim, T>& vplate, Vec<Dim, T>& force, T& fn_sum,
-               std::vector<std::pair<index_t, Vec<Dim, T>>>& rows) const {
+               std::vector<std::pair<index_t, Vec<Dim, T>>>& rows, std::vector<Vec<Dim, T>>& pinned) const {
     auto& v = set.template get<field::Velocity>();
     const auto& mass = set.template get<field::Mass>();
     const T k = T(2) / (dt * dt);
@@ -416,7 +426,27 @@ class Plate {
       force += mass[i] * dv / dt;
       fn_sum += mass[i] * dv.dot(o_.normal) / dt;
       rows.emplace_back(i, Vec<Dim, T>(dv / dt));
+      if (std::size_t(i) < pinned.size()) pinned[std::size_t(i)] = o_.normal;
     }
+  }
+
+  // The momentum the implicit corrections after the contact would have given the particles it
+  // pinned (Mixture::soil_pinned_impulse): the plate takes it up, so it is part of the force it
+  // exerts in the step (normal and tangential alike; the friction bound is the contact's).
+  template <class M>
+  void take_up_pinned_impulse(const M& m, T dt) {
+    Vec<Dim, T> j = Vec<Dim, T>::Zero();
+    auto add = [&](const std::vector<std::pair<index_t, Vec<Dim, T>>>& rows, const auto& impulse) {
+      for (const auto& row : rows)
+        if (std::size_t(row.first) < impulse.size()) j += impulse[std::size_t(row.first)];
+    };
+    add(soil_contact_, m.soil_pinned_impulse);
+    add(water_contact_, m.water_pinned_impulse);
+    // Force on the particles −j/Δt, as the contact's own m Δv/Δt.
+    reaction_ += j / dt;
+    pinned_stress_ = -j.dot(o_.normal) / dt / o_.area;
+    stress_ = contact_stress_ + pinned_stress_;
+    if (!history_.empty()) history_.back().stress = stress_;
   }
 
   Options o_;
@@ -428,6 +458,8 @@ class Plate {
   T removed_mass_ = T(0);
   T max_pen_ = T(0);
   T integral_ = T(0);  // the servo's integral term, a velocity [m/s]
+  T pinned_stress_ = T(0);   // the stress of the drag impulse on pinned particles, last step
+  T contact_stress_ = T(0);  // the contact's and ghosts' stress of the current step
   std::vector<PlateRecord<T>> history_;
   // Contact accelerations of the last step (particle index, Δv/Δt) and the set sizes they
   // belong to, for constrain_predicted.

@@ -239,6 +239,7 @@ void save_plate(CheckpointWriter& w, std::string_view name, const typename Plate
   w.put(p + "removed_mass", s.removed_mass);
   w.put(p + "max_penetration", s.max_penetration);
   w.put(p + "servo_integral", s.servo_integral);
+  w.put(p + "pinned_stress", s.pinned_stress);
   std::vector<T> history;
   history.reserve(5 * s.history.size());
   for (const auto& h : s.history)
@@ -273,6 +274,7 @@ typename Plate<Dim, T>::State load_plate(const CheckpointReader& r, std::string_
   s.removed_mass = r.get<T>(p + "removed_mass");
   s.max_penetration = r.get<T>(p + "max_penetration");
   s.servo_integral = r.get<T>(p + "servo_integral");
+  s.pinned_stress = r.get<T>(p + "pinned_stress");
   const std::vector<T> h = r.get_array<T>(p + "history");
   if (h.size() % 5 != 0) r.fail("section '" + p + "history' does not hold whole records of 5 values");
   s.history.reserve(h.size() / 5);

@@ -78,6 +78,13 @@ struct Mixture {
   /// and the implicit drag puts the whole exchange on the water. For verification cases such
   /// as Darcy flow through a fixed skeleton.
   bool soil_held = false;
+  /// Owned particles whose normal velocity a contact has fixed in the current kick: the unit
+  /// normal of the contact (zero where none), for the implicit corrections that follow the
+  /// contact. They treat those particles as infinitely heavy along that normal and leave in
+  /// *_pinned_impulse the momentum they would have given them along it, which the contact takes
+  /// up instead (Plate adds it to its reaction). Empty outside a kick.
+  std::vector<vec> soil_pinned, water_pinned;
+  std::vector<vec> soil_pinned_impulse, water_pinned_impulse;
 
   // ---- workspace of one rate evaluation --------------------------------------------------
   CellList<Dim, T> soil_cells;

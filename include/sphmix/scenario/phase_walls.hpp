@@ -257,7 +257,7 @@ class PhaseGhostBox {
  public:
   static constexpr const char* name = "phase ghost box";
   static constexpr BoundaryHooks hooks =
-      BoundaryHooks::soil_halo | BoundaryHooks::water_halo | BoundaryHooks::after_evaluate | BoundaryHooks::constrain |
+      BoundaryHooks::soil_halo | BoundaryHooks::water_halo | BoundaryHooks::after_evaluate | BoundaryHooks::contact |
       BoundaryHooks::constrain_predicted | BoundaryHooks::after_step | BoundaryHooks::on_reorder;
 
   PhaseGhostBox(const std::vector<PhasePlane<Dim, T>>& walls, std::vector<Plate<Dim, T>> plates, Slip slip,
@@ -303,8 +303,8 @@ class PhaseGhostBox {
     for (std::size_t k = 0; k < plates_.size(); ++k) plates_[k].measure_ghost_force(m, 1u << (walls_.size() + k));
   }
   template <class M>
-  void constrain(M& m, T dt) {
-    for (auto& p : plates_) p.constrain(m, dt);
+  void contact(M& m, T dt) {
+    for (auto& p : plates_) p.contact(m, dt);
   }
   template <class M>
   void constrain_predicted(M& m, T span) const {

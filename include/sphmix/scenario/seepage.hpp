@@ -54,7 +54,7 @@ template <int Dim>
 struct GhostPlate {
   static constexpr const char* name = "ghost plate";
   static constexpr BoundaryHooks hooks =
-      BoundaryHooks::after_evaluate | BoundaryHooks::constrain | BoundaryHooks::constrain_predicted |
+      BoundaryHooks::after_evaluate | BoundaryHooks::contact | BoundaryHooks::constrain_predicted |
       BoundaryHooks::after_step;
   Plate<Dim> plate;
   unsigned bit = 0;
@@ -64,8 +64,8 @@ struct GhostPlate {
     plate.measure_ghost_force(m, bit);
   }
   template <class M>
-  void constrain(M& m, double dt) {
-    plate.constrain(m, dt);
+  void contact(M& m, double dt) {
+    plate.contact(m, dt);
   }
   template <class M>
   void constrain_predicted(M& m, double span) const {

@@ -6,7 +6,8 @@
 ///
 /// Integration is the second-order midpoint (kick–drift–kick predictor–corrector) scheme:
 ///   rates at t_n → half step (x, v, ρ, n, σ′ advanced by Δt/2) → rates at t_{n+½} →
-///   v_{n+1} = v_n + Δt a_{n+½}, then implicit corrections (drag), then contact constraints,
+///   v_{n+1} = v_n + Δt a_{n+½}, then contact constraints, then implicit corrections (drag) with
+///   the particles a contact touched held,
 ///   x_{n+1} = x_n + Δt (v_n + v_{n+1})/2, ρ, n, σ′ advanced by Δt with rates at t_{n+½}.
 /// Each stage evaluates: soil halo → soil cells → water porosity (from the current soil) →
 /// water pressure (EOS on ρ_f/n) → water halo → water cells → volumes and kinematics → terms
@@ -438,6 +439,12 @@ class SteppingPolicyWith {
   }
 
   template <class M>
+  void contact(M& m, typename M::scalar_type dt) {
+    boundaries_.each([&](auto& h) {
+      if constexpr (has_hook<decltype(h)>(BoundaryHooks::contact)) h.contact(m, dt);
+    });
+  }
+  template <class M>
   void constrain(M& m, typename M::scalar_type dt) {
     boundaries_.each([&](auto& h) {
       if constexpr (has_hook<decltype(h)>(BoundaryHooks::constrain)) h.constrain(m, dt);
@@ -466,7 +473,7 @@ class SteppingPolicyWith {
   }
 
   // Velocity Verlet (kick–drift–kick), one rate evaluation per step:
-  //   v½ = v_n + Δt/2 a_n (+ implicit drag over Δt/2), contact on v½,
+  //   v½ = v_n + Δt/2 a_n, contact on v½, implicit drag over Δt/2 (contacted particles held),
   //   x_{n+1} = x_n + Δt v½;  ρ, n, σ′ predicted with the rates at t_n,
   //   rates at t_{n+1} evaluated with the predicted velocity v½ + Δt/2 a_n (+ implicit drag
   //   over Δt/2),
@@ -498,7 +505,7 @@ class SteppingPolicyWith {
 
     kick(m, half);
     m.drift_weight = T(1);  // x_{n+1} = x_n + Δt v½: a velocity change Δv moves x by Δt Δv
-    constrain(m, dt);
+    constrain_and_correct(m, dt, half);
     parallel_for(
         ns, [&](index_t i) { xs[i] = m.x0_soil[i] + dt * vs[i]; }, kParallelMinCheap);
     parallel_for(
@@ -590,6 +597,7 @@ class SteppingPolicyWith {
     const T half = T(0.5) * dt;
     advance_rates(m, half);
     kick(m, half);
+    implicit(m, half, vs, vw);
     constrain_predicted(m, half);
     parallel_for(
         ns, [&](index_t i) { xs[i] = m.x0_soil[i] + half * m.v0_soil[i]; }, kParallelMinCheap);
@@ -602,7 +610,7 @@ class SteppingPolicyWith {
     std::copy(m.v0_water.begin(), m.v0_water.begin() + std::ptrdiff_t(nw), vw.begin());
     kick(m, dt);
     m.drift_weight = T(0.5);  // x_{n+1} = x_n + Δt (v_n + v_{n+1})/2
-    constrain(m, dt);
+    constrain_and_correct(m, dt, dt);
     parallel_for(
         ns, [&](index_t i) { xs[i] = m.x0_soil[i] + half * (m.v0_soil[i] + vs[i]); }, kParallelMinCheap);
     parallel_for(
@@ -664,10 +672,34 @@ class SteppingPolicyWith {
         nw, [&](index_t a) { vw[a] += dt * m.water_acc[a]; }, kParallelMinCheap);
     vs.resize(ns);  // halo velocities are not integrated
     vw.resize(nw);
-    implicit(m, dt, vs, vw);
     // Keep the column sizes of the set consistent (the halo was dropped above).
     m.soil.clear_halo();
     m.water.clear_halo();
+  }
+
+  // The kick's contacts, implicit corrections and kinematic constraints, in that order: the
+  // contacts fix the velocities of the particles they touch (pinning them), then the implicit
+  // corrections (the drag) act with those particles infinitely heavy, and the contacts take up
+  // the momentum the drag would have given them (BoundaryHooks::contact's handlers read
+  // m.*_pinned_impulse in after_step); kinematic constraints (an inflow buffer following its
+  // first row) come last, on the corrected velocities.
+  // Drag first and contact after, the contact's push on the soil rows at a porous plate was, every
+  // step, a relative velocity the drag never saw: at low permeability the water left through the
+  // plate at a rate set by the push, not by k (20 times Biot's outflow at k = 1e-6 m/s).
+  template <class M>
+  void constrain_and_correct(M& m, typename M::scalar_type dt, typename M::scalar_type span) {
+    auto& vs = m.soil.template get<field::Velocity>();
+    auto& vw = m.water.template get<field::Velocity>();
+    using vec = typename M::vec;
+    parallel_fill(m.soil_pinned, m.soil.owned_size(), vec::Zero().eval());
+    parallel_fill(m.water_pinned, m.water.owned_size(), vec::Zero().eval());
+    m.soil_pinned_impulse.clear();
+    m.water_pinned_impulse.clear();
+    contact(m, dt);
+    implicit(m, span, vs, vw);
+    m.soil_pinned.clear();
+    m.water_pinned.clear();
+    constrain(m, dt);
   }
 
   // ρ, n, σ′ ← values at t_n + dt·rate.

@@ -262,6 +262,27 @@ struct DarcyDrag {
     const index_t ns = m.soil.owned_size();
     const index_t na = m.water.owned_size();
     impulse_factors(m, dt);
+    // A particle whose normal velocity a contact has pinned in this kick is infinitely heavy
+    // along that normal (1/m = 0) in the pairs it takes part in; the impulse it would get along
+    // it is left for the contact to take up. The pair impulse J is the same expression from
+    // both lists, so the exchange stays equal and opposite.
+    using T = typename M::scalar_type;
+    const bool soil_pins = m.soil_pinned.size() == std::size_t(ns);
+    const bool water_pins = m.water_pinned.size() == std::size_t(na);
+    if (soil_pins) m.soil_pinned_impulse.assign(std::size_t(ns), vec::Zero());
+    if (water_pins) m.water_pinned_impulse.assign(std::size_t(na), vec::Zero());
+    const vec none = vec::Zero();
+    auto impulse = [&](index_t k, const std::vector<double>& c, const std::vector<double>& g, index_t i, index_t a) {
+      const vec d = vw[a] - vs[i];
+      const vec& ns_i = soil_pins ? m.soil_pinned[i] : none;
+      const vec& nw_a = water_pins ? m.water_pinned[a] : none;
+      const bool ps = ns_i != none, pw = nw_a != none;
+      if (!ps && !pw) return vec(g[k] * d);
+      const vec& n = ps ? ns_i : nw_a;
+      const T held = T(c[k] * dt / (T(1) + dt * ((ps ? T(0) : T(rate_s_[i])) + (pw ? T(0) : T(rate_w_[a])))));
+      const T dn = d.dot(n);
+      return vec(held * dn * n + g[k] * (d - dn * n));
+    };
     // Gather both sides from the velocities before the update, then apply. The pair's impulse
     // g_ia (v_a − v_i) has the same bits from both lists (g is), so momentum is exact.
     auto& dv_soil = m.scratch.vec_a;
@@ -272,7 +293,12 @@ struct DarcyDrag {
       vec sum = vec::Zero();
       for (index_t k = m.soil_water.begin(i); k < m.soil_water.end(i); ++k) {
         const std::uint32_t a = j_soil_[k];
-        if (a != kNotOwned) sum += g_soil_[k] * (vw[a] - vs[i]);
+        if (a != kNotOwned) sum += impulse(k, c_soil_, g_soil_, i, std::uint32_t(a));
+      }
+      if (soil_pins && m.soil_pinned[i] != none) {
+        const vec& n = m.soil_pinned[i];
+        m.soil_pinned_impulse[i] = sum.dot(n) * n;
+        sum -= m.soil_pinned_impulse[i];
       }
       // A held skeleton is infinitely heavy: 1/m_i = 0.
       dv_soil[i] = m.soil_held ? vec::Zero().eval() : vec(sum / ms[i]);
@@ -281,7 +307,12 @@ struct DarcyDrag {
       vec sum = vec::Zero();
       for (index_t k = m.water_soil.begin(a); k < m.water_soil.end(a); ++k) {
         const std::uint32_t i = j_water_[k];
-        if (i != kNotOwned) sum += g_water_[k] * (vw[a] - vs[i]);
+        if (i != kNotOwned) sum += impulse(k, c_water_, g_water_, std::uint32_t(i), a);
+      }
+      if (water_pins && m.water_pinned[a] != none) {
+        const vec& n = m.water_pinned[a];
+        m.water_pinned_impulse[a] = -sum.dot(n) * n;
+        sum += m.water_pinned_impulse[a];
       }
       dv_water[a] = -sum / mw[a];
     });
@@ -298,14 +329,10 @@ struct DarcyDrag {
   /// kick that one water particle gets and its neighbours do not: of that it leaves the water
   /// about its share f of the pair's mass. Next to a drained plane the ghosts' −n∇p is such a
   /// kick every step, so the top water row keeps a relative velocity f Δt n∇p/ρ̃_f, that of a
-  /// conductivity k_leak, whatever k is; the layer drains as if k were k + k_leak there.
-  /// Measured in the consolidation case (Δd 0.5 m, Δt 8.6e-4 s, k_leak ≈ 5.5e-4 m/s, 1 s):
-  /// k = 1e-4 m/s drained 2.5 times Biot's volume at the default Δt and 1.00 times at Δt = 3e-5 s
-  /// (k_leak ≈ 1.9e-5); k = 1e-6 m/s drained 23 times Biot's volume at the default Δt and
-  /// 4 times at Δt = 3e-5 s, with the top row's pressure at 44 % and 95 % of p₀. Further Jacobi
-  /// sweeps of the pair impulses (8 or 16 a update) cut the k = 1e-4 excess only to 1.7 and
-  /// 1.6 times, at 2 and 4 times the cost, so the remedy is the time step: k ≥ 10 k_leak
-  /// keeps the leak below the bounds the parameter sweep applies (docs/validation.md).
+  /// conductivity k_leak, whatever k is; the layer drains as if k were k + k_leak there. (The
+  /// other such kick, a contact's push on the soil rows, is shared: the policy pins the pushed
+  /// particles for this update, see Mixture::soil_pinned.) Measured figures: docs/validation.md,
+  /// "Low permeability".
   template <class T>
   static T leak_conductivity(T porosity, T fluid_density, T grain_density, T gravity, T dt) {
     const T f = porosity * fluid_density / (porosity * fluid_density + (T(1) - porosity) * grain_density);

@@ -431,8 +431,8 @@ class Plate {
   }
 
   // The momentum the implicit corrections after the contact would have given the particles it
-  // pinned (Mixture::soil_pinned_impulse): the plate takes it up, so it is part of the force it
-  // exerts in the step (normal and tangential alike; the friction bound is the contact's).
+  // pinned, along its normal (Mixture::soil_pinned_impulse): the plate takes it up, so it is
+  // part of the force it exerts in the step.
   template <class M>
   void take_up_pinned_impulse(const M& m, T dt) {
     Vec<Dim, T> j = Vec<Dim, T>::Zero();

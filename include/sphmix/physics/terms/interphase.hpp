@@ -271,9 +271,11 @@ struct DarcyDrag {
     const bool water_pins = m.water_pinned.size() == std::size_t(na);
     if (soil_pins) m.soil_pinned_impulse.assign(std::size_t(ns), vec::Zero());
     if (water_pins) m.water_pinned_impulse.assign(std::size_t(na), vec::Zero());
+    const bool any_pins = soil_pins || water_pins;  // only in the kick that follows a contact
     const vec none = vec::Zero();
     auto impulse = [&](index_t k, const std::vector<double>& c, const std::vector<double>& g, index_t i, index_t a) {
       const vec d = vw[a] - vs[i];
+      if (!any_pins) return vec(g[k] * d);
       const vec& ns_i = soil_pins ? m.soil_pinned[i] : none;
       const vec& nw_a = water_pins ? m.water_pinned[a] : none;
       const bool ps = ns_i != none, pw = nw_a != none;

@@ -316,20 +316,21 @@ int run(const Options& opt) {
     throw located(e);
   }
   const double dt = limit.dt;
-  // The implicit drag leaks a conductivity k_leak ∝ Δt at the drained plate (DarcyDrag::
-  // leak_conductivity): below 10 k_leak the outflow and the pressure near the plate are known
-  // to be wrong beyond the validated bounds, so the run says so, and what Δt would do.
+  // Below 10 k_leak (DarcyDrag::leak_conductivity, the conductivity the pairwise implicit
+  // update alone would leak at the drained plate) the drag is stiff over a step; it locks the
+  // local kicks there, but the pore pressure near the plate is known to come out low by far
+  // more than the validated bounds, so the run says so.
   if (s.numerics.drag == terms::DragIntegration::implicit) {
     const double leak = terms::DarcyDrag::leak_conductivity(s.soil.porosity, s.water.density, s.soil.grain_density,
                                                             9.81, dt);
     if (s.soil.conductivity < 10.0 * leak) {
-      const double dt_ok = dt * s.soil.conductivity / (10.0 * leak);
       std::fprintf(stderr,
                    "consolidation: warning: %s: soil.conductivity = %.3g m/s is below 10 times the %.3g m/s the "
-                   "implicit drag leaks at the drained plate with dt = %.3g s: the outflow will be too large and the "
-                   "pore pressure near the plate too low (docs/validation.md, \"Low permeability\"); "
-                   "numerics.time_step = %.3g s or smaller brings the leak below a tenth of k\n",
-                   where_set("soil.conductivity").c_str(), s.soil.conductivity, leak, dt, dt_ok);
+                   "pairwise implicit drag would leak at the drained plate with dt = %.3g s: the pore pressure within "
+                   "a few metres of the plate is known to come out too low, by up to 30-45 %% of the load at "
+                   "k <= 1e-5 m/s, and a smaller numerics.time_step does not cure it (docs/validation.md, \"Low "
+                   "permeability\")\n",
+                   where_set("soil.conductivity").c_str(), s.soil.conductivity, leak, dt);
     }
   }
   ConsolidationStep step = make_consolidation_step(s, dt);

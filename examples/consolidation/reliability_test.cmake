@@ -159,15 +159,15 @@ elseif(MODE STREQUAL "bad_input")
   file(WRITE ${WORK}/threads.toml "[numerics]\nthreads = 100000\nend_time = 0.02\n[output]\nprofile_times = [0.01]\n")
   run_example(0 "threads.toml:2:11: numerics.threads = 100000 is above the" ${WORK}/threads.toml ${tiny}
               -o ${WORK}/threads_file)
-  # A conductivity below ten times what the implicit drag leaks at the drained plate
-  # (DarcyDrag::leak_conductivity, 5.5e-4 m/s at the paper's spacing) is warned about, with where
-  # it was set; the paper's own 0.01 m/s is not.
+  # A conductivity below ten times what the pairwise implicit drag would leak at the drained
+  # plate (DarcyDrag::leak_conductivity, 5.5e-4 m/s at the paper's spacing) is warned about,
+  # with where it was set; the paper's own 0.01 m/s is not.
   file(WRITE ${WORK}/lowk.toml "[soil]\nconductivity = 1e-6\n[numerics]\nend_time = 0.02\n[output]\nprofile_times = [0.01]\n")
   run_example(0 "lowk.toml:2:16: soil.conductivity = 1e-06 m/s is below 10 times the" ${WORK}/lowk.toml
               --no-plots --no-vtu -q -o ${WORK}/lowk_out)
   execute_process(COMMAND ${EXE} ${SRC}/paper.toml --end-time 0.02 --no-plots --no-vtu -q -o ${WORK}/paper_k
                   RESULT_VARIABLE rc ERROR_VARIABLE err)
-  string(FIND "${err}" "the implicit drag leaks" at)
+  string(FIND "${err}" "implicit drag would leak" at)
   if(NOT rc EQUAL 0 OR NOT at EQUAL -1)
     message(FATAL_ERROR "the paper's case (exit ${rc}) warned about its conductivity:\n${err}")
   endif()

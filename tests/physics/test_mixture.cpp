@@ -481,3 +481,89 @@ TEST_CASE("pore-pressure coupling is exact for a linear pressure at any offset o
     check_coupling_balance<3>(Vec<3, double>(0.3, 0.17, 0.41), Vec<3, double>(300.0, -1000.0, 200.0));
   }
 }
+
+namespace {
+// The drag alone on a periodic saturated block: evaluate once (lists, coefficients), then kick
+// by dt·a and run the implicit update, as the integrators do.
+using DragOnlyStep = SteppingPolicy<Boundaries<PeriodicBox<2>>, terms::DarcyDrag>;
+
+struct KickResult {
+  Vec<2, double> momentum_change;
+  double momentum_scale = 0;
+  double relative = 0;  // kicked water particle against the soil interpolated at it, along the kick
+  std::vector<Vec<2, double>> vs, vw;
+};
+
+KickResult kick_one(double k, terms::LocalKicks mode, bool uniform) {
+  const double dd = 0.5;
+  const Vec<2, double> hi(4.0, 4.0);
+  auto m = make_mixture<2>(dd, 97.5, k, box<2>(hi, dd));
+  DragOnlyStep step(Boundaries<PeriodicBox<2>>(PeriodicBox<2>(Vec<2, double>::Zero(), hi, {true, true})));
+  step.term<terms::DarcyDrag>().local_kicks = mode;
+  step.evaluate(m);
+  const double dt = 8.6e-4;  // the paper case's step
+  const Vec<2, double> a(0.0, 30.0);
+  const index_t a0 = m.water.owned_size() / 2 + 4;
+  for (index_t b = 0; b < m.water.owned_size(); ++b) m.water_acc[b] = (uniform || b == a0) ? a : Vec<2, double>::Zero();
+  auto& vs = m.soil.get<field::Velocity>();
+  auto& vw = m.water.get<field::Velocity>();
+  for (index_t b = 0; b < m.water.owned_size(); ++b) vw[b] += dt * m.water_acc[b];
+  double scale = 0;
+  const Vec<2, double> before = momentum(m, &scale);
+  step.term<terms::DarcyDrag>().implicit_update(m, dt, vs, vw);
+  KickResult r;
+  r.momentum_change = momentum(m) - before;
+  r.momentum_scale = scale;
+  Vec<2, double> sum = Vec<2, double>::Zero();
+  double wsum = 0;
+  m.water_soil.for_each(a0, [&](const auto& pr) {
+    if (pr.j >= m.soil.owned_size()) return;
+    sum += m.soil_volume[pr.j] * pr.w * vs[pr.j];
+    wsum += m.soil_volume[pr.j] * pr.w;
+  });
+  r.relative = (vw[a0] - sum / wsum).dot(a.normalized()) / (dt * a.norm());
+  r.vs.assign(vs.begin(), vs.begin() + std::ptrdiff_t(m.soil.owned_size()));
+  r.vw.assign(vw.begin(), vw.begin() + std::ptrdiff_t(m.water.owned_size()));
+  return r;
+}
+}  // namespace
+
+TEST_CASE("implicit drag: a kick one water particle gets alone is locked to the skeleton when the drag is stiff",
+          "[physics][darcy]") {
+  // At k = 1e-6 m/s the drag relaxes a pair in Δt C/m = Δt n g/k ≈ 2 800 times less than the
+  // step, so backward Euler leaves the kicked particle moving with the skeleton around it. The
+  // pairwise update alone leaves it a share f = m_a/(m_a + m_i) of the kick whatever k is (the
+  // skeleton's share is spread over all of its soil neighbours): f = n ρ̃_f/(n ρ̃_f + (1 − n) ρ̃_s).
+  const double f = kN0 * kRhoF / (kN0 * kRhoF + (1 - kN0) * kRhoS);
+  const KickResult pairwise = kick_one(1e-6, terms::LocalKicks::pairwise, false);
+  const KickResult locked = kick_one(1e-6, terms::LocalKicks::automatic, false);
+  INFO("relative velocity left, per unit kick: pairwise " << pairwise.relative << ", locked " << locked.relative
+                                                          << ", f = " << f);
+  // The pairwise leftover is f less the share the soil neighbours pass back (1/N of it, N ≈ 5).
+  CHECK(pairwise.relative > 0.7 * f);
+  CHECK(pairwise.relative < f);
+  // Locked: of the kick, only the part of its Shepard mean the pairwise update still sees is left
+  // (the particle's own kernel weight W(0) against Σ_b W_ab ≈ 2.6 W(0) on this lattice, times the
+  // same f): at most (W(0)/Σ_b W_ab) f.
+  const WendlandC2<2> kernel(1.2 * 0.5);
+  double wsum = 0;
+  for (int i = -3; i <= 3; ++i)
+    for (int j = -3; j <= 3; ++j) wsum += kernel.value(0.5 * std::hypot(double(i), double(j)));
+  const double self_share = kernel.value(0.0) / wsum;
+  CHECK(std::abs(locked.relative) <= self_share * f);
+  for (const KickResult* r : {&pairwise, &locked}) {
+    INFO("momentum change " << r->momentum_change.norm() << " against " << r->momentum_scale);
+    CHECK(r->momentum_change.norm() <= 1e-13 * r->momentum_scale);
+  }
+}
+
+TEST_CASE("implicit drag: a uniform kick has no local part, so the lock leaves the pairwise update as it is",
+          "[physics][darcy]") {
+  const KickResult pairwise = kick_one(1e-6, terms::LocalKicks::pairwise, true);
+  const KickResult locked = kick_one(1e-6, terms::LocalKicks::locked, true);
+  double worst = 0;
+  for (std::size_t i = 0; i < pairwise.vw.size(); ++i) worst = std::max(worst, (pairwise.vw[i] - locked.vw[i]).norm());
+  for (std::size_t i = 0; i < pairwise.vs.size(); ++i) worst = std::max(worst, (pairwise.vs[i] - locked.vs[i]).norm());
+  // Round-off of the Shepard means of a uniform field (δ = Δt (a − ⟨a⟩) = O(ε Δt a)).
+  CHECK(worst <= 1e-12 * 8.6e-4 * 30.0);
+}

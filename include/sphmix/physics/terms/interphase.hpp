@@ -207,6 +207,10 @@ struct PorePressureCoupling {
 /// Explicit or implicit treatment of the Darcy drag.
 enum class DragIntegration { explicit_, implicit };
 
+/// Whether the implicit drag locks each particle's local kick to the other phase around it
+/// (DarcyDrag::split_local_kicks): always, never, or where the drag is stiff.
+enum class LocalKicks { automatic, locked, pairwise };
+
 /// Darcy drag (eq. 9, 14–16) between soil i and water a as a pair force
 ///   F_{i←a} = c_ia (v_a − v_i),  c_ia = V_i V_a n_a² γ_w / k · W_ia · 2/(S_i + S_a),
 /// with S_i = Σ_a V_a W_ia and S_a = Σ_i V_i W_ai the kernel sums of the other phase: the
@@ -273,6 +277,8 @@ struct DarcyDrag {
     if (water_pins) m.water_pinned_impulse.assign(std::size_t(na), vec::Zero());
     const bool any_pins = soil_pins || water_pins;  // only in the kick that follows a contact
     const vec none = vec::Zero();
+    const bool lock = locks_local_kicks(m, dt);
+    if (lock) split_local_kicks(m, dt, vs, vw, soil_pins, water_pins);
     auto impulse = [&](index_t k, const std::vector<double>& c, const std::vector<double>& g, index_t i, index_t a) {
       const vec d = vw[a] - vs[i];
       if (!any_pins) return vec(g[k] * d);
@@ -322,23 +328,177 @@ struct DarcyDrag {
         ns, [&](index_t i) { vs[i] += dv_soil[i]; }, kParallelMinCheap);
     parallel_for(
         na, [&](index_t a) { vw[a] += dv_water[a]; }, kParallelMinCheap);
+    if (lock) lock_local(m, dt, vs, vw, soil_pins, water_pins);
   }
 
-  /// The conductivity the pairwise implicit update leaks at the drained face of a layer:
+  /// Whether an implicit update locks the local kicks (split_local_kicks): `automatic` does
+  /// where the drag is stiff over the update, Δt·max_a C_a/m_a ≥ 1 (the regime in which the
+  /// pairwise update alone leaks, k_leak ≥ k); below it the lock changes the paper case's
+  /// figures in the fourth digit and would cost some 15–30 % of a step.
+  LocalKicks local_kicks = LocalKicks::automatic;
+
+  template <class M>
+  [[nodiscard]] bool locks_local_kicks(const M& m, typename M::scalar_type dt) const {
+    using T = typename M::scalar_type;
+    if (local_kicks != LocalKicks::automatic) return local_kicks == LocalKicks::locked;
+    const index_t na = m.water.owned_size();
+    return T(dt) * parallel_max(na, T(0), [&](index_t a) { return T(rate_w_[a]); }) >= T(1);
+  }
+
+  /// The conductivity the pairwise implicit update alone would leak at the drained face of a
+  /// layer:
   ///   k_leak = f n g Δt,  f = n ρ̃_f/(n ρ̃_f + (1 − n) ρ̃_s),
-  /// with n the porosity, ρ̃_f, ρ̃_s the intrinsic densities and g the gravity of γ_w. The update
-  /// is exact for a relative velocity that is uniform over a particle's neighbours, not for a
-  /// kick that one water particle gets and its neighbours do not: of that it leaves the water
-  /// about its share f of the pair's mass. Next to a drained plane the ghosts' −n∇p is such a
-  /// kick every step, so the top water row keeps a relative velocity f Δt n∇p/ρ̃_f, that of a
-  /// conductivity k_leak, whatever k is; the layer drains as if k were k + k_leak there. (The
-  /// other such kick, a contact's push on the soil rows, is shared: the policy pins the pushed
-  /// particles for this update, see Mixture::soil_pinned.) Measured figures: docs/validation.md,
-  /// "Low permeability".
+  /// with n the porosity, ρ̃_f, ρ̃_s the intrinsic densities and g the gravity of γ_w: next to a
+  /// drained plane the ghosts' −n∇p kicks the top water row every step, and of a kick its soil
+  /// neighbours do not get the pairwise update leaves the water about its share f (see
+  /// split_local_kicks). The update locks the local kicks where Δt n g/k ≥ 1, i.e. for
+  /// k ≤ k_leak/f (local_kicks); a contact's push on the soil rows is handled by pinning the pushed
+  /// particles (Mixture::soil_pinned). Measured figures: docs/validation.md, "Low permeability".
   template <class T>
   static T leak_conductivity(T porosity, T fluid_density, T grain_density, T gravity, T dt) {
     const T f = porosity * fluid_density / (porosity * fluid_density + (T(1) - porosity) * grain_density);
     return f * porosity * gravity * dt;
+  }
+
+  // Local kicks. The pairwise update is exact for a relative velocity that is uniform over a
+  // particle's neighbours. Of a kick that one particle gets and its neighbours do not, it
+  // leaves the water its share f = m_a/(m_a + m_i) of the pair's mass even when the drag is
+  // stiff: the soil's share is spread over all of the water particle's soil neighbours, each
+  // of which the pairwise factor treats as if it were the water's only partner. Next to a
+  // drained plane the ghosts' −∇p is such a kick every step, and the top rows then drain as if
+  // their conductivity were k + f n g Δt (leak_conductivity).
+  // So the kick that preceded this update, Δt·a (every caller kicks by the update's span times
+  // the current accelerations), is split: its part that differs from the phase's own Shepard
+  // average around the particle, δ = Δt (a − ⟨a⟩), is taken out before the pairwise update
+  // and given back after it, locked to the other phase by the backward Euler of the two-body
+  // problem of the particle against the other phase interpolated at it (Shepard weights P):
+  //   λ = (1/(Δt C) + 1/m + Σ_j P_j² /m_j)⁻¹ δ,
+  // λ the impulse passed on, P_j λ to neighbour j. For a single pair this is the exact
+  // two-body update; a uniform kick has no local part, so uniform flows are as before;
+  // momentum is exchanged in equal and opposite parts; and δ is O(Δt), so the lock vanishes
+  // as Δt → 0. A pinned neighbour is infinitely heavy along its pin (its share there goes to
+  // the contact), and a pinned particle's own kick is not split (its contact set it).
+  template <class M, class V>
+  void split_local_kicks(M& m, typename M::scalar_type dt, V& vs, V& vw, bool soil_pins, bool water_pins) const {
+    using T = typename M::scalar_type;
+    using vec = typename M::vec;
+    const index_t ns = m.soil.owned_size();
+    const index_t na = m.water.owned_size();
+    constexpr int D = M::dim;
+    local_s_.assign(std::size_t(D * ns), 0.0);
+    local_w_.assign(std::size_t(D * na), 0.0);
+    auto ls = [&](index_t i) { return Eigen::Map<vec>(local_s_.data() + D * i); };
+    auto lw = [&](index_t a) { return Eigen::Map<vec>(local_w_.data() + D * a); };
+    auto smooth = [&](const auto& list, const std::vector<vec>& acc, const std::vector<T>& vol, index_t own,
+                      index_t i) {
+      vec sum = vec::Zero();
+      T wsum = T(0);
+      list.for_each(i, [&](const auto& pr) {
+        if (pr.j >= own) return;
+        sum += vol[pr.j] * pr.w * acc[pr.j];
+        wsum += vol[pr.j] * pr.w;
+      });
+      return wsum > T(0) ? vec(sum / wsum) : acc[i];
+    };
+    if (!m.soil_held)
+      parallel_for(ns, [&](index_t i) {
+        if (soil_pins && m.soil_pinned[i] != vec::Zero()) return;
+        ls(i) = dt * (m.soil_acc[i] - smooth(m.soil_soil, m.soil_acc, m.soil_volume, ns, i));
+        vs[i] -= ls(i);
+      });
+    parallel_for(na, [&](index_t a) {
+      if (water_pins && m.water_pinned[a] != vec::Zero()) return;
+      lw(a) = dt * (m.water_acc[a] - smooth(m.water_water, m.water_acc, m.water_volume, na, a));
+      vw[a] -= lw(a);
+    });
+  }
+
+  template <class M, class V>
+  void lock_local(M& m, typename M::scalar_type dt, V& vs, V& vw, bool soil_pins, bool water_pins) const {
+    using T = typename M::scalar_type;
+    using vec = typename M::vec;
+    using mat = typename M::mat;
+    const auto& ms = m.soil.template get<field::Mass>();
+    const auto& mw = m.water.template get<field::Mass>();
+    const index_t ns = m.soil.owned_size();
+    const index_t na = m.water.owned_size();
+    const vec none = vec::Zero();
+    const mat eye = mat::Identity();
+    constexpr int D = M::dim;
+    auto ls = [&](index_t i) { return vec(Eigen::Map<const vec>(local_s_.data() + D * i)); };
+    auto lw = [&](index_t a) { return vec(Eigen::Map<const vec>(local_w_.data() + D * a)); };
+    auto& lam_w = m.scratch.vec_a;
+    auto& lam_s = m.scratch.vec_b;
+    // Inverse-mass operator of an other-phase neighbour: none when held, none along a pin.
+    auto inv_soil = [&](index_t i) -> mat {
+      if (m.soil_held) return mat::Zero();
+      if (soil_pins && m.soil_pinned[i] != none)
+        return mat(eye - m.soil_pinned[i] * m.soil_pinned[i].transpose()) / ms[i];
+      return eye / ms[i];
+    };
+    auto inv_water = [&](index_t a) -> mat {
+      if (water_pins && m.water_pinned[a] != none)
+        return mat(eye - m.water_pinned[a] * m.water_pinned[a].transpose()) / mw[a];
+      return eye / mw[a];
+    };
+    // Impulses λ from each particle to the other phase around it (P the Shepard weights).
+    lam_w.assign(std::size_t(na), vec::Zero());
+    lam_s.assign(std::size_t(ns), vec::Zero());
+    parallel_for(na, [&](index_t a) {
+      if (lw(a) == none || total_w_[a] <= T(0)) return;
+      mat b = mat::Zero();
+      m.water_soil.for_each(a, [&](const auto& pr) {
+        if (pr.j >= ns) return;
+        const T p = m.soil_volume[pr.j] * pr.w / sum_w_[a];
+        b += p * p * inv_soil(pr.j);
+      });
+      const T d0 = T(1) / (dt * total_w_[a]) + T(1) / mw[a];
+      lam_w[a] = mat(d0 * eye + b).inverse() * lw(a);
+    });
+    parallel_for(ns, [&](index_t i) {
+      if (ls(i) == none || total_s_[i] <= T(0)) return;
+      mat b = mat::Zero();
+      m.soil_water.for_each(i, [&](const auto& pr) {
+        if (pr.j >= na) return;
+        const T q = m.water_volume[pr.j] * pr.w / sum_s_[i];
+        b += q * q * inv_water(pr.j);
+      });
+      const T d0 = T(1) / (dt * total_s_[i]) + T(1) / ms[i];
+      lam_s[i] = mat(d0 * eye + b).inverse() * ls(i);
+    });
+    // Apply: each particle keeps its local kick less what it gave; the other phase receives its
+    // share (along a pin the plate takes it up).
+    parallel_for(ns, [&](index_t i) {
+      vec got = vec::Zero();
+      m.soil_water.for_each(i, [&](const auto& pr) {
+        if (pr.j >= na) return;
+        const T p = m.soil_volume[i] * pr.w / sum_w_[pr.j];
+        got += p * lam_w[pr.j];
+      });
+      vec dv = ls(i) - lam_s[i] / ms[i];
+      if (m.soil_held) got = vec::Zero();
+      if (soil_pins && m.soil_pinned[i] != none) {
+        const vec& n = m.soil_pinned[i];
+        m.soil_pinned_impulse[i] += got.dot(n) * n;
+        got -= got.dot(n) * n;
+      }
+      if (!m.soil_held) vs[i] += dv + got / ms[i];
+    });
+    parallel_for(na, [&](index_t a) {
+      vec got = vec::Zero();
+      m.water_soil.for_each(a, [&](const auto& pr) {
+        if (pr.j >= ns) return;
+        const T q = m.water_volume[a] * pr.w / sum_s_[pr.j];
+        got += q * lam_s[pr.j];
+      });
+      vec dv = lw(a) - lam_w[a] / mw[a];
+      if (water_pins && m.water_pinned[a] != none) {
+        const vec& n = m.water_pinned[a];
+        m.water_pinned_impulse[a] += got.dot(n) * n;
+        got -= got.dot(n) * n;
+      }
+      vw[a] += dv + got / mw[a];
+    });
   }
 
   /// Explicit stability limit 2/β (infinite for the implicit treatment).
@@ -471,6 +631,8 @@ struct DarcyDrag {
   // these and g, not the 24-byte pairs.
   static constexpr std::uint32_t kNotOwned = 0xffffffffu;
   mutable std::vector<std::uint32_t> j_soil_, j_water_;
+  // The local kicks of the current update, Dim values a particle.
+  mutable std::vector<double> local_s_, local_w_;
   mutable bool factors_valid_ = false;
   mutable double factors_dt_ = 0.0;
   mutable bool factors_held_ = false;

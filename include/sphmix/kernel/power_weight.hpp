@@ -16,7 +16,12 @@
 
 #include <array>
 #include <cmath>
+#include <type_traits>
 #include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace sphmix {
 
@@ -93,6 +98,69 @@ class KernelPowerWeight {
     // the latency of this chain (after the square root) is what bounds the pair loops.
     const T u2 = u * u;
     return (c[0] + u * c[1]) + u2 * ((c[2] + u * c[3]) + u2 * (c[4] + u * c[5]));
+  }
+
+  /// Pairs a call of evaluate() takes at most.
+  static constexpr int batch = 32;
+
+  /// v[c] ← (*this)(v[c]) for c < n ≤ batch (squared distances in, weights out; the same bits),
+  /// for the pair loops that take a row of a list a chunk at a time. The roots, the clamp and
+  /// the interval and offset of every pair come first, then the polynomials, both two pairs an
+  /// instruction (SSE2, the same operations in the same order per pair) and each pair
+  /// independent of the others: in operator() a pair waits for its root, and the compiler had
+  /// made the clamp a branch that the pairs beyond the support (a quarter of a list, in no
+  /// order) mispredicted. `v` aligned to 16 bytes.
+  void evaluate(T* v, int n) const {
+    alignas(64) int k[batch];
+    alignas(64) T u[batch];
+    int c = 0;
+#if defined(__SSE2__)
+    if constexpr (std::is_same_v<T, double>) {
+      // The packed root is correctly rounded like std::sqrt; min(x, top) is x < top ? x : top,
+      // a NaN included (it gives top); the truncation is int(x)'s.
+      const __m128d scale = _mm_set1_pd(scale_), top = _mm_set1_pd(double(intervals));
+      const __m128d two = _mm_set1_pd(2.0), one = _mm_set1_pd(1.0);
+      for (; c + 2 <= n; c += 2) {
+        const __m128d x = _mm_min_pd(_mm_mul_pd(_mm_sqrt_pd(_mm_load_pd(v + c)), scale), top);
+        const __m128i kc = _mm_cvttpd_epi32(x);
+        _mm_storel_epi64(reinterpret_cast<__m128i*>(k + c), kc);
+        _mm_store_pd(u + c, _mm_sub_pd(_mm_mul_pd(two, _mm_sub_pd(x, _mm_cvtepi32_pd(kc))), one));
+      }
+    }
+#endif
+    for (; c < n; ++c) {
+      T x = std::sqrt(v[c]) * scale_;
+      x = x < T(intervals) ? x : T(intervals);
+      k[c] = int(x);
+      u[c] = T(2) * (x - T(k[c])) - T(1);
+    }
+    c = 0;
+#if defined(__SSE2__)
+    if constexpr (std::is_same_v<T, double>) {
+      for (; c + 2 <= n; c += 2) {
+        const double* a = coef_.data() + std::size_t(k[c]) * (degree + 1);
+        const double* b = coef_.data() + std::size_t(k[c + 1]) * (degree + 1);
+        const __m128d uu = _mm_load_pd(u + c);
+        const __m128d u2 = _mm_mul_pd(uu, uu);
+        const __m128d c0 = _mm_loadh_pd(_mm_load_sd(a), b);
+        const __m128d c1 = _mm_loadh_pd(_mm_load_sd(a + 1), b + 1);
+        const __m128d c2 = _mm_loadh_pd(_mm_load_sd(a + 2), b + 2);
+        const __m128d c3 = _mm_loadh_pd(_mm_load_sd(a + 3), b + 3);
+        const __m128d c4 = _mm_loadh_pd(_mm_load_sd(a + 4), b + 4);
+        const __m128d c5 = _mm_loadh_pd(_mm_load_sd(a + 5), b + 5);
+        const __m128d lo = _mm_add_pd(c0, _mm_mul_pd(uu, c1));
+        const __m128d mid = _mm_add_pd(c2, _mm_mul_pd(uu, c3));
+        const __m128d hi = _mm_add_pd(c4, _mm_mul_pd(uu, c5));
+        _mm_store_pd(v + c, _mm_add_pd(lo, _mm_mul_pd(u2, _mm_add_pd(mid, _mm_mul_pd(u2, hi)))));
+      }
+    }
+#endif
+    for (; c < n; ++c) {
+      const T uc = u[c];
+      const T* cf = coef_.data() + std::size_t(k[c]) * (degree + 1);
+      const T u2 = uc * uc;
+      v[c] = (cf[0] + uc * cf[1]) + u2 * ((cf[2] + uc * cf[3]) + u2 * (cf[4] + uc * cf[5]));
+    }
   }
 
  private:

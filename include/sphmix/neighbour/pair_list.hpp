@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cstdint>
 #include <vector>
 
 namespace sphmix {
@@ -116,6 +117,20 @@ class PairList {
   [[nodiscard]] index_t begin(index_t i) const { return offset_[i]; }
   [[nodiscard]] index_t end(index_t i) const { return offset_[i + 1]; }
   [[nodiscard]] const Pair& operator[](index_t k) const { return pairs_[k]; }
+
+  /// Asks the processor to start loading entries [k, k + n) of the list (any k, past the end
+  /// too; no effect on any result), for loops that work on a row a chunk at a time: their work
+  /// on a chunk is too long for the processor to reach the next chunk's loads by itself, and
+  /// they then wait for the list at every chunk.
+  void prefetch(index_t k, index_t n) const {
+#if defined(__GNUC__)
+    const std::uintptr_t a = reinterpret_cast<std::uintptr_t>(pairs_.data()) + k * sizeof(Pair);
+    for (std::uintptr_t b = 0; b < n * sizeof(Pair); b += 64) __builtin_prefetch(reinterpret_cast<const void*>(a + b));
+#else
+    (void)k;
+    (void)n;
+#endif
+  }
 
   /// Calls f(pair) for every neighbour of target i, in search order, with the stored pair
   /// (index and kernel values; for loops that need no x_ij or ∇W).

@@ -6,12 +6,14 @@
 /// a, b water; V = m/ρ. Gather loops over owned particles, halo particles as neighbours.
 
 #include <sphmix/core/positive_part.hpp>
+#include <sphmix/kernel/power_weight.hpp>
 #include <sphmix/physics/mixture.hpp>
 #include <sphmix/physics/terms/force_term.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace sphmix {
 namespace terms {
@@ -149,29 +151,62 @@ struct SoilArtificialStress {
     m.tensile_weight.prepare(m.kernel, m.params.spacing);
     const auto& weight = m.tensile_weight;
     const auto& x = m.soil.template get<field::Position>();
-    parallel_for(m.soil.owned_size(), [&](index_t i) {
-      // A particle with neither itself nor any neighbour in tension gets nothing: one look at
-      // the neighbour indices instead of the pair loop (most particles, where few are in tension).
-      if (!active[i]) {
-        bool any = false;
-        m.soil_soil.for_each(i, [&](const auto& pr) { any = any || active[pr.j]; });
-        if (!any) return;
-      }
-      typename M::vec acc = M::vec::Zero();
-      m.soil_soil.for_each(i, x, x, [&](const auto& pr) {
-        const index_t j = pr.j;
-        if (j == i || !(active[i] || active[j])) return;
-        T fn;
-        if (form == ArtificialStressForm::paper) {
-          fn = weight(pr.xij.squaredNorm());
-        } else {
-          if (!(pr.w > wdd)) return;  // r ≥ Δd (W decreases with r)
-          fn = weight(pr.xij.squaredNorm()) - T(1);
+    const auto& list = m.soil_soil;
+    constexpr int chunk = KernelPowerWeight<T>::batch;
+    // Row i a chunk at a time: first the pairs that can have a force, gathered without a
+    // branch (a branch per pair mispredicted on the pairs beyond the support, a quarter of the
+    // list, and on the tensile neighbours of a particle without tension), then their squared
+    // distances, their weights in one batch and the forces. The pairs left out add an exact
+    // zero in the pair sum: ∇W = 0 beyond the support (f = 0), R_i + R_j = 0 where neither end
+    // is in tension, and i itself has x_ii = 0; skipping an exact zero leaves a sum that starts
+    // at +0 unchanged (it can never become −0), so the bits are those of adding every pair.
+    auto rows = [&]<bool paper>(std::bool_constant<paper>) {
+      parallel_for(m.soil.owned_size(), [&](index_t i) {
+        alignas(64) T v[chunk], fs[chunk];
+        index_t js[chunk];
+        typename M::vec xs[chunk];
+        const int ai = active[i] != 0;
+        // Neither i nor any neighbour in tension (most particles, where few are): one look at
+        // the neighbour indices and no pair loop.
+        if (!ai) {
+          bool any = false;
+          list.for_each(i, [&](const auto& pr) { any = any || active[pr.j]; });
+          if (!any) return;
         }
-        acc += mass[j] * fn * (rt[i] + rt[j]) * pr.grad();
+        const typename M::vec xi = x[i];
+        typename M::vec acc = M::vec::Zero();
+        for (index_t k0 = list.begin(i), e = list.end(i); k0 < e; k0 += chunk) {
+          const int len = int(std::min<index_t>(chunk, e - k0));
+          list.prefetch(k0 + 4 * chunk, chunk);
+          int n = 0;
+          for (int c = 0; c < len; ++c) {
+            const auto& pr = list[k0 + c];
+            const typename M::vec xij = xi - x[pr.j];
+            js[n] = pr.j;
+            fs[n] = pr.f;
+            xs[n] = xij;
+            v[n] = xij.squaredNorm();
+            // paper: f^ϑ wherever ∇W ≠ 0; lattice_free: f^ϑ − 1 for r < Δd only (W decreases with r).
+            const int near = paper ? int(pr.f != T(0)) : int(pr.w > wdd);
+            n += near & (ai | int(active[pr.j] != 0));
+          }
+          if (n == 0) continue;
+          weight.evaluate(v, n);
+          for (int c = 0; c < n; ++c) {
+            const index_t j = js[c];
+            const T fn = paper ? v[c] : v[c] - T(1);
+            const typename M::vec grad = fs[c] * xs[c];
+            acc += mass[j] * fn * (rt[i] + rt[j]) * grad;
+          }
+        }
+        m.soil_acc[i] += acc;
       });
-      m.soil_acc[i] += acc;
-    });
+    };
+    if (form == ArtificialStressForm::paper) {
+      rows(std::true_type{});
+    } else {
+      rows(std::false_type{});
+    }
   }
 };
 

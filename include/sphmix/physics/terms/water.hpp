@@ -4,11 +4,13 @@
 /// Conventions (physics/terms.hpp): σ′ tension positive, p compression positive; i, j soil,
 /// a, b water; V = m/ρ. Gather loops over owned particles, halo particles as neighbours.
 
+#include <sphmix/kernel/power_weight.hpp>
 #include <sphmix/physics/mixture.hpp>
 #include <sphmix/physics/terms/force_term.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 namespace sphmix {
 namespace terms {
@@ -121,15 +123,45 @@ struct WaterArtificialPressure {
         kParallelMinCheap);
     // No water in tension (the usual state): no pair has a force.
     if (std::all_of(rfac.begin(), rfac.end(), [](T r) { return r == T(0); })) return;
+    const auto& list = m.water_water;
+    constexpr int chunk = KernelPowerWeight<T>::batch;
     parallel_for(m.water.owned_size(), [&](index_t a) {
+      // Row a a chunk at a time: first the pairs with a force, gathered without a branch (a
+      // branch per pair mispredicted where tension is patchy and on the pairs beyond the
+      // support, a quarter of the list), then their squared distances, their weights in one
+      // batch and the forces. The pairs left out add an exact zero in the pair sum (R_a + R_b
+      // = 0, or ∇W = 0 beyond the support; a itself has x_aa = 0 and is kept), and skipping an
+      // exact zero leaves a sum that starts at +0 unchanged (it can never become −0): the bits
+      // are those of adding every pair.
+      alignas(64) T v[chunk], fs[chunk], rs[chunk];
+      index_t bs[chunk];
       const T ra = rfac[a];
+      const typename M::vec xa = x[a];
       typename M::vec acc = M::vec::Zero();
-      m.water_water.for_each(a, x, x, [&](const auto& pr) {
-        const index_t b = pr.j;
-        const T rs = ra + rfac[b];
-        if (rs == T(0) || b == a) return;
-        acc -= mass[b] * weight(pr.xij.squaredNorm()) * rs * pr.grad();
-      });
+      for (index_t k0 = list.begin(a), e = list.end(a); k0 < e; k0 += chunk) {
+        const int len = int(std::min<index_t>(chunk, e - k0));
+        int n = 0;
+        list.prefetch(k0 + 4 * chunk, chunk);
+        for (int c = 0; c < len; ++c) {
+          const auto& pr = list[k0 + c];
+          const T r = ra + rfac[pr.j];
+          bs[n] = pr.j;
+          fs[n] = pr.f;
+          rs[n] = r;
+          n += int(r != T(0)) & int(pr.f != T(0));
+        }
+        if (n == 0) continue;
+        for (int c = 0; c < n; ++c) {
+          const typename M::vec xab = xa - x[bs[c]];
+          v[c] = xab.squaredNorm();
+        }
+        weight.evaluate(v, n);
+        for (int c = 0; c < n; ++c) {
+          const index_t b = bs[c];
+          const typename M::vec grad = fs[c] * typename M::vec(xa - x[b]);
+          acc -= mass[b] * v[c] * rs[c] * grad;
+        }
+      }
       m.water_acc[a] += acc;
     });
   }

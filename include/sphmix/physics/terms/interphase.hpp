@@ -70,47 +70,65 @@ struct PorePressureCoupling {
     // pass over i's water neighbours: its moment Σ_a V_a ∇_i W_ia ⊗ (x_a − x_i) = −Σ_a V_a f_ia
     // x_ia ⊗ x_ia is the fit's second moment with the weight f instead of W.
     m.soil_cross_correction.resize(ns_owned);
+    // −(1 − n_i) V_i once per soil particle (owned and halo), the leading factors of the pair
+    // force, evaluated in the same order as in the full product: the same bits.
+    auto& solid = m.scratch.scalar_a;
+    solid.resize(m.soil.size());
+    parallel_for(
+        m.soil.size(), [&](index_t i) { solid[i] = -(T(1) - ns[i]) * m.soil_volume[i]; }, kParallelMinCheap);
     parallel_for(ns_owned, [&](index_t i) {
-      T wsum = T(0), psum = T(0);
-      vec rsum = vec::Zero(), prsum = vec::Zero();
-      mat rrsum = mat::Zero(), moment = mat::Zero();
+      // The sums two at a time, packed: (Σw, Σwp), (r, pr) per axis and (rr, moment) per entry
+      // of the moments' upper triangles (6 of 9 in 3-D, mirrored below; x_r x_c = x_c x_r, so
+      // the same bits as full products). The moment takes −vf xx as an addition, the same bits
+      // as subtracting vf xx. Ten packed sums fit the registers; as separate scalars and
+      // matrices they did not and went through the stack at every pair.
+      using pack = Eigen::Array<T, 2, 1>;
+      constexpr int D = M::dim;
+      constexpr int nq = D * (D + 1) / 2;
+      pack sums = pack::Zero();
+      pack rp[D], mm[nq];
+      for (int r = 0; r < D; ++r) rp[r] = pack::Zero();
+      for (int q = 0; q < nq; ++q) mm[q] = pack::Zero();
       m.soil_water.for_each(i, xs, xw, [&](const auto& pr) {
         const T va = m.water_volume[pr.j];
         const T w = va * pr.w;
         const T wp = w * p[pr.j];
         const T vf = va * pr.f;
-        wsum += w;
-        psum += wp;
-        rsum.noalias() -= w * pr.xij;
-        prsum.noalias() -= wp * pr.xij;
-        // Both moments are symmetric: the upper triangles only (6 of 9 entries in 3-D),
-        // mirrored after the loop; x_r x_c = x_c x_r, so the same bits as full products.
-        for (int r = 0; r < M::dim; ++r) {
-          for (int c = r; c < M::dim; ++c) {
-            const T xx = pr.xij[r] * pr.xij[c];
-            rrsum(r, c) += w * xx;
-            moment(r, c) -= vf * xx;
-          }
+        const pack wwp(w, wp);
+        const pack wvf(w, -vf);
+        sums += wwp;
+        for (int r = 0; r < D; ++r) rp[r] -= wwp * pr.xij[r];
+        int q = 0;
+        for (int r = 0; r < D; ++r) {
+          for (int c = r; c < D; ++c) mm[q++] += wvf * (pr.xij[r] * pr.xij[c]);
         }
       });
-      for (int r = 0; r < M::dim; ++r) {
-        for (int c = 0; c < r; ++c) {
-          rrsum(r, c) = rrsum(c, r);
-          moment(r, c) = moment(c, r);
+      const T wsum = sums[0], psum = sums[1];
+      vec rsum, prsum;
+      for (int r = 0; r < D; ++r) {
+        rsum[r] = rp[r][0];
+        prsum[r] = rp[r][1];
+      }
+      mat rrsum, moment;
+      int q = 0;
+      for (int r = 0; r < D; ++r) {
+        for (int c = r; c < D; ++c, ++q) {
+          rrsum(r, c) = rrsum(c, r) = mm[q][0];
+          moment(r, c) = moment(c, r) = mm[q][1];
         }
       }
-      m.soil_cross_correction[i] = M::correction_from_moment(moment);
-      if (wsum <= T(0)) return;
-      const T pm = psum / wsum;
-      const vec rm = rsum / wsum;
-      const mat cov = rrsum / wsum - rm * rm.transpose();
-      const T scale = cov.trace() / T(M::dim);
-      if (!(scale > T(0)) || cov.determinant() <= T(1e-3) * std::pow(scale, M::dim)) {
-        pbar[i] = pm;
-        return;
-      }
-      gbar[i] = cov.inverse() * (prsum / wsum - pm * rm);
-      pbar[i] = pm - gbar[i].dot(rm);
+      const mat ci = M::correction_from_moment(moment);
+      m.soil_cross_correction[i] = ci;
+      pbar[i] = fitted_pressure(wsum, psum, rsum, prsum, rrsum, gbar[i]);
+      // The soil side of the exchange, while i's row is in cache: the same pair forces with C_i
+      // and the soil factors taken out of the sum (one matrix product per particle instead of
+      // per pair); it differs from Σ pair(i, a) by rounding only, so the exchange is
+      // antisymmetric to round-off.
+      vec f = vec::Zero();
+      const T pi = pbar[i];
+      m.soil_water.for_each(i, xs, xw,
+                            [&](const auto& pr) { f += (m.water_volume[pr.j] * (p[pr.j] - pi) * pr.f) * pr.xij; });
+      m.soil_acc[i] -= ((T(1) - ns[i]) * m.soil_volume[i] / ms[i]) * (ci * f);
     });
     // Soil ghosts see the water ghosts' pressure field: the same hydrostatic extrapolation,
     // and a sign change through each drained (permeable) wall. Through a plane that mirrors
@@ -143,26 +161,10 @@ struct PorePressureCoupling {
     // Pair force on soil i from water a, written once and used from both sides.
     // ∇_i W_ia from the soil side is −∇_a W_ai from the water side, exactly (negation).
     M::extend_to_halo(m.soil_cross_correction, ns_owned, m.soil_halo);
-    // −(1 − n_i) V_i once per soil particle (owned and halo), the leading factors of the pair
-    // force, evaluated in the same order as in the full product: the same bits.
-    auto& solid = m.scratch.scalar_a;
-    solid.resize(m.soil.size());
-    parallel_for(
-        m.soil.size(), [&](index_t i) { solid[i] = -(T(1) - ns[i]) * m.soil_volume[i]; }, kParallelMinCheap);
     auto pair = [&](index_t i, index_t a, const typename M::vec& grad_ia) {
       const vec g = m.soil_cross_correction[i] * grad_ia;
       return vec(solid[i] * m.water_volume[a] * (p[a] - pbar[i]) * g);
     };
-    // The soil side sums the same pair forces with C_i and the soil factors taken out of the
-    // sum (one matrix product per particle instead of per pair); it differs from Σ pair(i, a)
-    // by rounding only, so the exchange is antisymmetric to round-off.
-    parallel_for(ns_owned, [&](index_t i) {
-      typename M::vec f = M::vec::Zero();
-      const T pi = pbar[i];
-      m.soil_water.for_each(i, xs, xw,
-                            [&](const auto& pr) { f += (m.water_volume[pr.j] * (p[pr.j] - pi) * pr.f) * pr.xij; });
-      m.soil_acc[i] -= ((T(1) - ns[i]) * m.soil_volume[i] / ms[i]) * (m.soil_cross_correction[i] * f);
-    });
     parallel_for(m.water.owned_size(), [&](index_t a) {
       typename M::vec f = M::vec::Zero();
       m.water_soil.for_each(a, xw, xs, [&](const auto& pr) { f -= pair(pr.j, a, typename M::vec(-pr.grad())); });
@@ -201,6 +203,20 @@ struct PorePressureCoupling {
   }
 
  private:
+  // p̄_i from the weighted sums of i's water neighbours (the fit described in accumulate), and
+  // the fitted gradient into `grad` where there is a fit (left as it is otherwise).
+  template <class T, class Vec, class Mat>
+  static T fitted_pressure(T wsum, T psum, const Vec& rsum, const Vec& prsum, const Mat& rrsum, Vec& grad) {
+    if (wsum <= T(0)) return T(0);
+    const T pm = psum / wsum;
+    const Vec rm = rsum / wsum;
+    const Mat cov = rrsum / wsum - rm * rm.transpose();
+    const T scale = cov.trace() / T(Vec::RowsAtCompileTime);
+    if (!(scale > T(0)) || cov.determinant() <= T(1e-3) * std::pow(scale, int(Vec::RowsAtCompileTime))) return pm;
+    grad = cov.inverse() * (prsum / wsum - pm * rm);
+    return pm - grad.dot(rm);
+  }
+
   mutable std::vector<double> pbar_;  // scratch of the current evaluation
 };
 

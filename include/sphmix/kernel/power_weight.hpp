@@ -107,9 +107,9 @@ class KernelPowerWeight {
   /// for the pair loops that take a row of a list a chunk at a time. The roots, the clamp and
   /// the interval and offset of every pair come first, then the polynomials, both two pairs an
   /// instruction (SSE2, the same operations in the same order per pair) and each pair
-  /// independent of the others: in operator() a pair waits for its root, and the compiler had
-  /// made the clamp a branch that the pairs beyond the support (a quarter of a list, in no
-  /// order) mispredicted. `v` aligned to 16 bytes.
+  /// independent of the others: in operator() a pair waits for its root, and g++ compiles its
+  /// clamp, inlined in a pair loop, to a branch that the pairs beyond the support (a quarter of
+  /// a list, in no order) mispredict. `v` aligned to 16 bytes.
   void evaluate(T* v, int n) const {
     alignas(64) int k[batch];
     alignas(64) T u[batch];

@@ -80,8 +80,8 @@ struct PorePressureCoupling {
       // The sums two at a time, packed: (Σw, Σwp), (r, pr) per axis and (rr, moment) per entry
       // of the moments' upper triangles (6 of 9 in 3-D, mirrored below; x_r x_c = x_c x_r, so
       // the same bits as full products). The moment takes −vf xx as an addition, the same bits
-      // as subtracting vf xx. Ten packed sums fit the registers; as separate scalars and
-      // matrices they did not and went through the stack at every pair.
+      // as subtracting vf xx. Ten packed sums fit the registers; held as separate scalars
+      // and matrices they do not, and go through the stack at every pair.
       using pack = Eigen::Array<T, 2, 1>;
       constexpr int D = M::dim;
       constexpr int nq = D * (D + 1) / 2;

@@ -154,7 +154,7 @@ struct SoilArtificialStress {
     const auto& list = m.soil_soil;
     constexpr int chunk = KernelPowerWeight<T>::batch;
     // Row i a chunk at a time: first the pairs that can have a force, gathered without a
-    // branch (a branch per pair mispredicted on the pairs beyond the support, a quarter of the
+    // branch (a branch per pair mispredicts on the pairs beyond the support, a quarter of the
     // list, and on the tensile neighbours of a particle without tension), then their squared
     // distances, their weights in one batch and the forces. The pairs left out add an exact
     // zero in the pair sum: ∇W = 0 beyond the support (f = 0), R_i + R_j = 0 where neither end

@@ -127,7 +127,7 @@ struct WaterArtificialPressure {
     constexpr int chunk = KernelPowerWeight<T>::batch;
     parallel_for(m.water.owned_size(), [&](index_t a) {
       // Row a a chunk at a time: first the pairs with a force, gathered without a branch (a
-      // branch per pair mispredicted where tension is patchy and on the pairs beyond the
+      // branch per pair mispredicts where tension is patchy and on the pairs beyond the
       // support, a quarter of the list), then their squared distances, their weights in one
       // batch and the forces. The pairs left out add an exact zero in the pair sum (R_a + R_b
       // = 0, or ∇W = 0 beyond the support; a itself has x_aa = 0 and is kept), and skipping an

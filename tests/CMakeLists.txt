@@ -108,6 +108,7 @@ sphmix_add_test_group(test_boundary LABELS physics boundary TESTS
   test_boundary_servo boundary/test_servo_plate.cpp
   test_boundary_rest boundary/test_geostatic_rest.cpp
   test_boundary_drainage boundary/test_drainage.cpp
+  test_boundary_drained_ghosts boundary/test_drained_ghosts.cpp
   test_boundary_slip boundary/test_noslip_walls.cpp)
 
 # What reads scenario files (TOML, toml++ v3; Debian's libtomlplusplus-dev ships the CMake

@@ -328,9 +328,12 @@ int run(const Options& opt) {
                    "consolidation: warning: %s: soil.conductivity = %.3g m/s is below 10 times the %.3g m/s the "
                    "pairwise implicit drag would leak at the drained plate with dt = %.3g s: the pore pressure within "
                    "a few metres of the plate is known to come out too low, by up to 30-45 %% of the load at "
-                   "k <= 1e-5 m/s, and a smaller numerics.time_step does not cure it (docs/validation.md, \"Low "
-                   "permeability\")\n",
-                   where_set("soil.conductivity").c_str(), s.soil.conductivity, leak, dt);
+                   "k <= 1e-5 m/s%s (docs/validation.md, \"Low permeability\")\n",
+                   where_set("soil.conductivity").c_str(), s.soil.conductivity, leak, dt,
+                   s.numerics.drained_ghosts == DrainedGhosts::total_stress
+                       ? " with the effective stress continued at the plate, by up to 12-24 % with the total stress "
+                         "(numerics.drained_ghosts = \"total\", as here)"
+                       : "; numerics.drained_ghosts = \"total\" brings that to 12-24 %");
     }
   }
   ConsolidationStep step = make_consolidation_step(s, dt);

@@ -70,6 +70,7 @@ struct Column {
   double duration = 0;
   double seed = 0;
   terms::PressureGradientForm form = terms::PressureGradientForm::sum;
+  DrainedGhosts drained_ghosts = DrainedGhosts::effective_stress;
 };
 
 struct Profile {
@@ -131,6 +132,7 @@ void check_rest(const char* label, const Column& col) {
   top.servo = false;
   top.velocity = V::Zero();
   auto step = make_step<A, Dim>(Box<Dim>(GhostBox<Dim>(walls, {Plate<Dim>(top)}, Slip::free)), col.form);
+  step.drained_ghosts = col.drained_ghosts;
 
   const double reach = m.kernel.support_radius();
   const double z_max = height - 0.5 * dd;
@@ -261,6 +263,18 @@ TEST_CASE("3-D: the paper's assembly keeps a saturated column at hydrostatic and
   Column col;
   col.height = 1.0;
   check_rest<Assembly::paper, 3>("3-D, paper assembly", col);
+}
+
+// With the total stress continued through the drained plate (DrainedGhosts::total_stress) the
+// rest state is the same: the plate is the water table, so the water ghosts' −p is the
+// hydrostatic continuation and the soil ghosts' stress does not change (up to the fit of p).
+TEST_CASE("the paper's assembly keeps a column at rest with the total stress continued through the drained plate",
+          "[boundary][rest][gravity]") {
+  Column col;
+  col.drained_ghosts = DrainedGhosts::total_stress;
+  check_rest<Assembly::paper, 2>("2-D, paper assembly, total-stress ghosts", col);
+  col.height = 1.0;
+  check_rest<Assembly::paper, 3>("3-D, paper assembly, total-stress ghosts", col);
 }
 
 // The paper's 10 m layer at its resolution, Δd = 0.25 m, in a 1 m strip, for 3 s, with one deep

@@ -16,6 +16,7 @@
 #include <sphmix/physics/fields.hpp>
 #include <sphmix/physics/materials.hpp>
 
+#include <bit>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -293,6 +294,72 @@ struct Mixture {
         wsum += w;
       });
       nw[a] = wsum > T(0) ? sum / wsum : T(1);
+    });
+  }
+
+  /// Through a drained plane that mirrors both phases, the soil ghosts continue the mixture's
+  /// total stress σ′ − pI, not the effective stress alone. The water ghosts there carry −p_i
+  /// (p = 0 on the plane) where a wall that holds the water gives them the hydrostatic
+  /// continuation p_h of p_i; the soil ghost of source i takes the difference as well:
+  ///   σ′_g = (the walls' σ′_g) − (p_h + p_i) I,
+  /// with p_i the water pressure at i (fitted to its owned water neighbours), so that
+  /// σ′_g − p_g is what it is through an undrained wall. Without gravity that is −2p_i I; in a
+  /// hydrostatic column whose water table is the plane, p_h = −p_i and nothing changes (that
+  /// rest state was consistent already). Called once the pair lists are built, before any term
+  /// reads the halo's stress (the plate's ghost force included).
+  /// Why: the pressure's jump p → −p across the plane is a force on the top rows of both
+  /// phases, spread over them with the kernel's weights. With σ′ continued alone the skeleton's
+  /// stress divergence saw no matching jump, and the centred divergence balances a force
+  /// concentrated in one or two rows only with a stress that alternates row by row: below a
+  /// drained plate σ′_yy alternated by ±4 kPa around −6.55 kPa at k = 1e-6 m/s, the rows crept
+  /// apart in that (zero-energy) pattern, the water did not follow, and the top rows lost half
+  /// their pore pressure without the water leaving (docs/validation.md, "Low permeability").
+  void continue_total_stress_through_drained_planes() {
+    if (permeable_planes == 0u || soil_halo.source.empty()) return;
+    unsigned water_planes = 0;
+    for (const unsigned bits : water_halo.planes) water_planes |= bits;
+    auto& s = soil.template get<field::EffectiveStress>();
+    const auto& x = soil.template get<field::Position>();
+    const auto& xw = water.template get<field::Position>();
+    const auto& p = water.template get<field::Pressure>();
+    const index_t ns = soil.owned_size();
+    const index_t nw = water.owned_size();
+    parallel_for(index_t(soil_halo.source.size()), [&](index_t k) {
+      const unsigned bits = soil_halo.planes[k];
+      // Only where the water is mirrored as well (its ghosts then carry the flipped pressure)
+      // and through an odd number of drained planes (an even number flips p back).
+      if ((bits & ~water_planes) != 0u || std::popcount(bits & permeable_planes) % 2 == 0) return;
+      const index_t src = soil_halo.source[k];
+      // p at the source from its owned water neighbours: a first-order (weighted least-squares)
+      // fit, exact for a linear pressure from one side of the plane (a Shepard mean there is
+      // biased by the gradient times the offset of the neighbours' centroid); the Shepard mean
+      // where the neighbours do not span the space.
+      T ws = T(0), wp = T(0);
+      vec r = vec::Zero(), pr_sum = vec::Zero();
+      mat rr = mat::Zero();
+      soil_water.for_each(src, x, xw, [&](const auto& pr) {
+        if (pr.j >= nw) return;
+        const T w = water_volume[pr.j] * pr.w;
+        const vec d = -pr.xij;  // x_a − x_i
+        ws += w;
+        wp += w * p[pr.j];
+        r += w * d;
+        pr_sum += (w * p[pr.j]) * d;
+        rr += (w * d) * d.transpose();
+      });
+      if (!(ws > T(0))) return;
+      T pi = wp / ws;
+      const vec rm = r / ws;
+      const mat cov = rr / ws - rm * rm.transpose();
+      const T scale = cov.trace() / T(Dim);
+      if (scale > T(0) && cov.determinant() > T(1e-3) * std::pow(scale, Dim)) {
+        const vec grad = cov.inverse() * (pr_sum / ws - pi * rm);
+        pi -= grad.dot(rm);
+      }
+      // The hydrostatic continuation (MirrorWalls::hydrostatic_extrapolation's midpoint rule).
+      const T gdx = params.gravity.dot(x[ns + k] - x[src]);
+      const T ph = gdx == T(0) ? pi : pi + water_eos.density(pi + T(0.5) * water_eos.density(pi) * gdx) * gdx;
+      s[ns + k] -= (ph + pi) * Mat3<T>::Identity();
     });
   }
 

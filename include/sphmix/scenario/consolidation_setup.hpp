@@ -175,6 +175,7 @@ inline ConsolidationStep make_consolidation_step(const ConsolidationScenario& s,
       terms::WaterViscousStress{}, terms::PorePressureCoupling{}, terms::DarcyDrag(s.numerics.drag), terms::Gravity{});
   step.cfl = s.numerics.cfl;
   step.integrator = s.numerics.integrator;
+  step.drained_ghosts = s.numerics.drained_ghosts;
   return step;
 }
 

@@ -136,6 +136,19 @@ struct Midpoint {};
 /// The two schemes by name, for an integrator chosen at run time.
 enum class IntegratorKind { midpoint, velocity_verlet };
 
+/// What the soil ghosts made through a drained plane (one that mirrors both phases, the water
+/// ghosts taking −p) continue:
+///  - effective_stress: σ′ alone, as through any wall (the default; every validated figure in
+///    docs/validation.md but its low-permeability rows with "total" is measured with it);
+///  - total_stress: the total stress σ′ − pI (Mixture::continue_total_stress_through_drained_planes).
+///    At low permeability the default leaves a row-by-row alternating skeleton stress below a
+///    drained plate and the pore pressure near it comes out low by a third of the load at
+///    k = 1e-6 m/s; with total_stress by 13.7 % (docs/validation.md, "Low permeability"). Not
+///    the default: with it the plate carries the pressure's share of the load through the
+///    ghosts, the servo sees the top rows' pressure directly, and for stiff water
+///    (K_f/(nM) = 7) the plate peaked 12.7 % above its target (2.9 % with effective_stress).
+enum class DrainedGhosts { effective_stress, total_stress };
+
 /// Integrator tag: the scheme is chosen at run time (SteppingPolicyWith::integrator, for
 /// example from a scenario file). Both schemes are compiled; they share every rate evaluation,
 /// so this costs little more code than one of them.
@@ -155,6 +168,8 @@ class SteppingPolicyWith {
   /// The scheme; fixed by the tag unless it is ChosenIntegrator (then midpoint by default).
   IntegratorKind integrator =
       std::is_same_v<Integrator, VelocityVerlet> ? IntegratorKind::velocity_verlet : IntegratorKind::midpoint;
+  /// What the soil ghosts through a drained plane continue (DrainedGhosts).
+  DrainedGhosts drained_ghosts = DrainedGhosts::effective_stress;
 
   SteppingPolicyWith() = default;
   /// The boundaries and every term, in the order of the type list.
@@ -235,6 +250,7 @@ class SteppingPolicyWith {
       m.soil_water.build(m.kernel, m.water_cells, xs, m.soil.owned_size());
       M::record(m.water_search, xw, xs, m.soil.owned_size(), m.water_halo);
     }
+    if (drained_ghosts == DrainedGhosts::total_stress) m.continue_total_stress_through_drained_planes();
     m.update_kinematics();
     m.clear_rates();
     std::apply([&m](const auto&... t) { (t.accumulate(m), ...); }, terms_);

@@ -80,6 +80,7 @@ sphmix_add_test_group(test_unit LABELS unit TESTS
   test_neighbour neighbour/test_pair_list.cpp
   test_neighbour neighbour/test_spatial_order.cpp
   test_operators operators/test_operators.cpp
+  test_operators operators/test_linear_fit.cpp
   test_concepts core/test_concepts.cpp
   test_core core/test_positive_part.cpp
   test_step step/test_stepping.cpp

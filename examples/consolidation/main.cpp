@@ -315,7 +315,14 @@ int run(const Options& opt) {
   } catch (const ScenarioError& e) {
     throw located(e);
   }
-  const double dt = limit.dt;
+  // Whole steps that end on numerics.end_time: the limit's step, shortened by less than one part
+  // in the number of steps. A last step cut short instead made the plate's stress jump on that
+  // step alone (+2.2 % of the load at 0.44 of a step, docs/validation.md): the contact removes
+  // the penetration left from the step before within the step it is given (stiffness 2/Δt²).
+  const double dt = [&] {
+    const double n = std::ceil(s.numerics.end_time / limit.dt * (1.0 - 1e-12));
+    return s.numerics.end_time / std::max(1.0, n);
+  }();
   // Below 10 k_leak (DarcyDrag::leak_conductivity, the conductivity the pairwise implicit
   // update alone would leak at the drained plate) the drag is stiff over a step; it locks the
   // local kicks there, but the pore pressure near the plate is known to come out low by far
@@ -487,8 +494,9 @@ int run(const Options& opt) {
   std::printf("  K_f = %.4g Pa, M = %.4g Pa, K_f/(n M) = %.3g; Biot: p0 = %.4g Pa, c_v = %.4g m^2/s\n", kf,
               s.constrained_modulus(), s.stiffness_ratio(), biot.loading_efficiency() * s.load.stress,
               biot.consolidation_coefficient());
-  std::printf("  dt = %.4g s (%s), %s integrator, output in %s\n", dt, limit.binding.c_str(),
-              step.kind() == IntegratorKind::velocity_verlet ? "velocity Verlet" : "midpoint", out.string().c_str());
+  std::printf("  dt = %.6g s (%s), %s integrator, %.0f steps, output in %s\n", dt, limit.binding.c_str(),
+              step.kind() == IntegratorKind::velocity_verlet ? "velocity Verlet" : "midpoint",
+              std::round(s.numerics.end_time / dt), out.string().c_str());
   if (plate.options().servo_impedance > 0) {
     std::printf("  servo: impedance Z = %.4g Pa s/m, integral time %.4g s, feed-forward stiffness %.4g Pa/m\n",
                 plate.options().servo_impedance, plate.options().servo_integral_time, plate.options().servo_stiffness);
@@ -642,16 +650,16 @@ int run(const Options& opt) {
   double next_progress = wall_seconds() + 2.0;
   // One early estimate of the wall time, printed with -q too (the progress lines are not): the
   // mean cost of the steps after the first that fill 2 s of wall time (one step, if a step takes
-  // longer), times the steps left (the step is fixed but for the last, shortened one). The first
-  // step is left out: it also makes the first neighbour search and allocates every array. A
-  // count of steps instead of a time measured too early in small runs: the paper case's steps 2
-  // to 21 took 2.3 times the mean step of its first 0.5 s (numerics.threads = 0, the thread
-  // governor then still trying its counts).
+  // longer), times the steps left (the step is fixed). The first step is left out: it also
+  // makes the first neighbour search and allocates every array. A count of steps instead of a
+  // time measured too early in small runs: the paper case's steps 2 to 21 took 2.3 times the
+  // mean step of its first 0.5 s (numerics.threads = 0, the thread governor then still trying
+  // its counts).
   double timing_start = 0;
   const long timing_first_step = ls.steps + 1;
   bool wall_estimated = false;
   while (m.time < t_end - eps) {
-    // Full steps; only the last one is shortened to end on t_end.
+    // Whole steps; the last one ends on t_end (min: the sum of the steps carries round-off).
     const double h = std::min(dt, t_end - m.time);
     const double t_start = m.time;
     const bool profile_inside =

@@ -12,6 +12,7 @@
 #include <sphmix/kernel/power_weight.hpp>
 #include <sphmix/neighbour/cell_list.hpp>
 #include <sphmix/neighbour/pair_list.hpp>
+#include <sphmix/operators/linear_fit.hpp>
 #include <sphmix/operators/sph.hpp>
 #include <sphmix/physics/fields.hpp>
 #include <sphmix/physics/materials.hpp>
@@ -334,28 +335,13 @@ struct Mixture {
       // fit, exact for a linear pressure from one side of the plane (a Shepard mean there is
       // biased by the gradient times the offset of the neighbours' centroid); the Shepard mean
       // where the neighbours do not span the space.
-      T ws = T(0), wp = T(0);
-      vec r = vec::Zero(), pr_sum = vec::Zero();
-      mat rr = mat::Zero();
+      LinearFitSums<Dim, T> sums;
       soil_water.for_each(src, x, xw, [&](const auto& pr) {
-        if (pr.j >= nw) return;
-        const T w = water_volume[pr.j] * pr.w;
-        const vec d = -pr.xij;  // x_a − x_i
-        ws += w;
-        wp += w * p[pr.j];
-        r += w * d;
-        pr_sum += (w * p[pr.j]) * d;
-        rr += (w * d) * d.transpose();
+        if (pr.j < nw) sums.add(water_volume[pr.j] * pr.w, p[pr.j], vec(-pr.xij));
       });
-      if (!(ws > T(0))) return;
-      T pi = wp / ws;
-      const vec rm = r / ws;
-      const mat cov = rr / ws - rm * rm.transpose();
-      const T scale = cov.trace() / T(Dim);
-      if (scale > T(0) && cov.determinant() > T(1e-3) * std::pow(scale, Dim)) {
-        const vec grad = cov.inverse() * (pr_sum / ws - pi * rm);
-        pi -= grad.dot(rm);
-      }
+      if (!(sums.w > T(0))) return;
+      vec grad;
+      const T pi = linear_fit_value(sums, grad);
       // The hydrostatic continuation (MirrorWalls::hydrostatic_extrapolation's midpoint rule).
       const T gdx = params.gravity.dot(x[ns + k] - x[src]);
       const T ph = gdx == T(0) ? pi : pi + water_eos.density(pi + T(0.5) * water_eos.density(pi) * gdx) * gdx;

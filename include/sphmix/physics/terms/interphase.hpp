@@ -6,6 +6,7 @@
 /// Conventions (physics/terms.hpp): σ′ tension positive, p compression positive; i, j soil,
 /// a, b water; V = m/ρ. Gather loops over owned particles, halo particles as neighbours.
 
+#include <sphmix/operators/linear_fit.hpp>
 #include <sphmix/physics/mixture.hpp>
 #include <sphmix/physics/terms/force_term.hpp>
 
@@ -119,7 +120,7 @@ struct PorePressureCoupling {
       }
       const mat ci = M::correction_from_moment(moment);
       m.soil_cross_correction[i] = ci;
-      pbar[i] = fitted_pressure(wsum, psum, rsum, prsum, rrsum, gbar[i]);
+      pbar[i] = linear_fit_value<D, T>(wsum, psum, rsum, prsum, rrsum, gbar[i]);
       // The soil side of the exchange, while i's row is in cache: the same pair forces with C_i
       // and the soil factors taken out of the sum (one matrix product per particle instead of
       // per pair); it differs from Σ pair(i, a) by rounding only, so the exchange is
@@ -203,20 +204,6 @@ struct PorePressureCoupling {
   }
 
  private:
-  // p̄_i from the weighted sums of i's water neighbours (the fit described in accumulate), and
-  // the fitted gradient into `grad` where there is a fit (left as it is otherwise).
-  template <class T, class Vec, class Mat>
-  static T fitted_pressure(T wsum, T psum, const Vec& rsum, const Vec& prsum, const Mat& rrsum, Vec& grad) {
-    if (wsum <= T(0)) return T(0);
-    const T pm = psum / wsum;
-    const Vec rm = rsum / wsum;
-    const Mat cov = rrsum / wsum - rm * rm.transpose();
-    const T scale = cov.trace() / T(Vec::RowsAtCompileTime);
-    if (!(scale > T(0)) || cov.determinant() <= T(1e-3) * std::pow(scale, int(Vec::RowsAtCompileTime))) return pm;
-    grad = cov.inverse() * (prsum / wsum - pm * rm);
-    return pm - grad.dot(rm);
-  }
-
   mutable std::vector<double> pbar_;  // scratch of the current evaluation
 };
 

@@ -325,22 +325,24 @@ int run(const Options& opt) {
   }();
   // Below 10 k_leak (DarcyDrag::leak_conductivity, the conductivity the pairwise implicit
   // update alone would leak at the drained plate) the drag is stiff over a step; it locks the
-  // local kicks there, but the pore pressure near the plate is known to come out low by far
-  // more than the validated bounds, so the run says so.
+  // local kicks there, but the pore pressure near the plate is known to come out low by more
+  // than the validated bounds, so the run says so (figures of the sweep, docs/validation.md).
+  const DrainedGhostsPick ghosts = pick_drained_ghosts(s, dt);
   if (s.numerics.drag == terms::DragIntegration::implicit) {
     const double leak = terms::DarcyDrag::leak_conductivity(s.soil.porosity, s.water.density, s.soil.grain_density,
                                                             9.81, dt);
     if (s.soil.conductivity < 10.0 * leak) {
+      const bool total = ghosts.ghosts == DrainedGhosts::total_stress;
       std::fprintf(stderr,
                    "consolidation: warning: %s: soil.conductivity = %.3g m/s is below 10 times the %.3g m/s the "
                    "pairwise implicit drag would leak at the drained plate with dt = %.3g s: the pore pressure within "
-                   "a few metres of the plate is known to come out too low, by up to 30-45 %% of the load at "
-                   "k <= 1e-5 m/s%s (docs/validation.md, \"Low permeability\")\n",
-                   where_set("soil.conductivity").c_str(), s.soil.conductivity, leak, dt,
-                   s.numerics.drained_ghosts == DrainedGhosts::total_stress
-                       ? " with the effective stress continued at the plate, by up to 12-24 % with the total stress "
-                         "(numerics.drained_ghosts = \"total\", as here)"
-                       : "; numerics.drained_ghosts = \"total\" brings that to 12-24 %");
+                   "a few metres of the plate is known to come out too low, by up to %s of the load at "
+                   "k <= 1e-4 m/s and dd = H/20 with the %s stress continued at the plate (%s)%s "
+                   "(docs/validation.md, \"Low permeability\")\n",
+                   where_set("soil.conductivity").c_str(), s.soil.conductivity, leak, dt, total ? "11-13 %" : "16-39 %",
+                   total ? "total" : "effective", ghosts.why.c_str(),
+                   total ? ", less at a finer spacing"
+                         : "; numerics.drained_ghosts = \"total\" brings that to 11-13 %");
     }
   }
   ConsolidationStep step = make_consolidation_step(s, dt);
@@ -497,6 +499,8 @@ int run(const Options& opt) {
   std::printf("  dt = %.6g s (%s), %s integrator, %.0f steps, output in %s\n", dt, limit.binding.c_str(),
               step.kind() == IntegratorKind::velocity_verlet ? "velocity Verlet" : "midpoint",
               std::round(s.numerics.end_time / dt), out.string().c_str());
+  std::printf("  drained plate: the soil ghosts continue the %s stress (%s)\n",
+              ghosts.ghosts == DrainedGhosts::total_stress ? "total" : "effective", ghosts.why.c_str());
   if (plate.options().servo_impedance > 0) {
     std::printf("  servo: impedance Z = %.4g Pa s/m, integral time %.4g s, feed-forward stiffness %.4g Pa/m\n",
                 plate.options().servo_impedance, plate.options().servo_integral_time, plate.options().servo_stiffness);
@@ -809,7 +813,8 @@ int run(const Options& opt) {
         << "\nworst_pressure_error_late = " << ls.worst_late << "\nsettlement_m = " << settle
         << "\nsettlement_reference_m = " << settle_ref << "\noutflow_m2 = " << q << "\nsettlement_volume_m2 = " << vol
         << "\npore_volume_change_m2 = " << dpore << "\noutflow_reference_m2 = " << q_ref << "\nplate_rise_time_s = " << ls.rise_time
-        << "\nthreads = " << max_threads() << "\n";
+        << "\nthreads = " << max_threads() << "\ndrained_ghosts = \""
+        << (ghosts.ghosts == DrainedGhosts::total_stress ? "total" : "effective") << "\"\n";
     write_file_atomically(out / "summary.txt", sum.str());
   }
 

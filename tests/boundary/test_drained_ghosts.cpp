@@ -28,7 +28,7 @@ struct DrainedRows {
   std::vector<double> syy;  // soil σ′_yy, row means, from the top
 };
 
-DrainedRows run_low_k(DrainedGhosts ghosts) {
+DrainedRows run_low_k(DrainedGhostsSetting ghosts) {
   ConsolidationScenario s;
   s.geometry.width = 2.0;
   s.soil.conductivity = 1e-6;
@@ -70,8 +70,8 @@ TEST_CASE("total-stress ghosts at a drained plate: no odd-even skeleton stress, 
       w = std::max(w, std::abs(r.syy[k] - 0.5 * (r.syy[k - 1] + r.syy[k + 1])) / sv);
     return w;
   };
-  const DrainedRows eff = run_low_k(DrainedGhosts::effective_stress);
-  const DrainedRows tot = run_low_k(DrainedGhosts::total_stress);
+  const DrainedRows eff = run_low_k(DrainedGhostsSetting::effective_stress);
+  const DrainedRows tot = run_low_k(DrainedGhostsSetting::total_stress);
   std::printf("[drained ghosts] k = 1e-6 m/s, 0.5 s, p0 = %.0f Pa: top-row p / p0 effective %.3f, total %.3f; "
               "worst odd-even sigma'_yy / (sigma - p0) effective %.3f, total %.3f\n",
               p0, eff.p[0] / p0, tot.p[0] / p0, worst_alternation(eff), worst_alternation(tot));
@@ -79,4 +79,37 @@ TEST_CASE("total-stress ghosts at a drained plate: no odd-even skeleton stress, 
   CHECK(worst_alternation(tot) <= 0.15);
   // Deeper than the kernel's reach of the plate (2h = 1.2 m), every row holds p₀ within 2 %.
   for (std::size_t k = 4; k < tot.p.size(); ++k) CHECK(std::abs(tot.p[k] - p0) <= 0.02 * p0);
+}
+
+// numerics.drained_ghosts = "auto" (the default) picks the total stress where the conductivity
+// is below the implicit drag's leak conductivity k_leak = f n g Δt, f = nρ̃_f/(nρ̃_f + (1 − n)ρ̃_s):
+// for the paper's materials and Δt = 1 ms, f = 330/1670 and k_leak = 6.397e-4 m/s.
+TEST_CASE("drained ghosts: auto picks the total stress below the leak conductivity", "[drained-ghosts]") {
+  ConsolidationScenario s;
+  const double f = 0.33 * 1000.0 / (0.33 * 1000.0 + 0.67 * 2000.0);
+  const double leak = f * 0.33 * 9.81 * 1e-3;
+  REQUIRE(leak == Approx(6.397e-4).epsilon(1e-3));
+  auto pick = [&](double k) {
+    s.soil.conductivity = k;
+    return pick_drained_ghosts(s, 1e-3);
+  };
+  CHECK(pick(0.99 * leak).ghosts == DrainedGhosts::total_stress);
+  CHECK_THAT(pick(0.99 * leak).why, Catch::Contains("below the implicit drag's leak conductivity"));
+  CHECK(pick(1.01 * leak).ghosts == DrainedGhosts::effective_stress);
+  CHECK(pick(0.01).ghosts == DrainedGhosts::effective_stress);  // the paper's case
+  // With the explicit drag there is no leak to answer.
+  s.numerics.drag = terms::DragIntegration::explicit_;
+  CHECK(pick(1e-7).ghosts == DrainedGhosts::effective_stress);
+  // A setting other than "auto" is kept whatever the conductivity.
+  s.numerics.drag = terms::DragIntegration::implicit;
+  s.numerics.drained_ghosts = DrainedGhostsSetting::effective_stress;
+  CHECK(pick(1e-7).ghosts == DrainedGhosts::effective_stress);
+  s.numerics.drained_ghosts = DrainedGhostsSetting::total_stress;
+  CHECK(pick(0.1).ghosts == DrainedGhosts::total_stress);
+  // The step the policy is made with carries the pick.
+  s.numerics.drained_ghosts = DrainedGhostsSetting::automatic;
+  s.soil.conductivity = 1e-6;
+  CHECK(make_consolidation_step(s, 1e-3).drained_ghosts == DrainedGhosts::total_stress);
+  s.soil.conductivity = 0.01;
+  CHECK(make_consolidation_step(s, 1e-3).drained_ghosts == DrainedGhosts::effective_stress);
 }

@@ -68,6 +68,7 @@ TEST_CASE("defaults are the paper's case", "[scenario]") {
   CHECK(s.numerics.gravity == 0.0);
   CHECK(s.numerics.time_step == 0.0);
   CHECK(s.numerics.threads == 0);
+  CHECK(s.numerics.drained_ghosts == sphmix::DrainedGhostsSetting::automatic);
   CHECK(s.output.directory == "consolidation-output");
   CHECK(s.output.profile_times == std::vector<double>{0.01, 0.1, 0.5, 1.0, 2.0, 5.0, 10.0});
   CHECK(s.output.profile_spacing == 0.5);
@@ -307,6 +308,7 @@ TEST_CASE("bad enum strings list the allowed values", "[scenario]") {
   CHECK_THAT(parse_error("[walls]\nslip = \"no-slip\"\n"),
              Contains("walls.slip = \"no-slip\" is not one of the allowed values \"free\", \"none\""));
   CHECK_THAT(parse_error("[numerics]\ndiffusion_form = \"molteni\"\n"), Contains("\"antuono\", \"paper\""));
+  CHECK_THAT(parse_error("[numerics]\ndrained_ghosts = \"totl\"\n"), Contains("\"auto\", \"effective\", \"total\""));
   CHECK_THAT(parse_error("[numerics]\ndrag = 1\n"), Contains("numerics.drag = 1: expected a string"));
 }
 

@@ -38,6 +38,11 @@
 
 namespace sphmix {
 
+/// numerics.drained_ghosts: what the soil ghosts at the drained plate continue. `automatic`
+/// ("auto") leaves it to the set-up, which picks from the materials and the time step
+/// (pick_drained_ghosts in consolidation_setup.hpp); the others fix DrainedGhosts.
+enum class DrainedGhostsSetting { automatic, effective_stress, total_stress };
+
 /// The consolidation case. Defaults are the paper's values.
 struct ConsolidationScenario {
   struct Geometry {
@@ -85,7 +90,8 @@ struct ConsolidationScenario {
     double gravity = 0.0;               ///< numerics.gravity: downward magnitude g [m/s²]
     double time_step = 0.0;             ///< numerics.time_step: fixed requested Δt [s]; 0 = adaptive
     int threads = 0;                    ///< numerics.threads: 0 = automatic (one per 500 particles, at most all cores)
-    DrainedGhosts drained_ghosts = DrainedGhosts::effective_stress;  ///< numerics.drained_ghosts: "effective" | "total"
+    /// numerics.drained_ghosts: "auto" | "effective" | "total"
+    DrainedGhostsSetting drained_ghosts = DrainedGhostsSetting::automatic;
     bool operator==(const Numerics&) const = default;
   };
   struct Output {
@@ -163,8 +169,10 @@ inline constexpr std::array<EnumName<terms::DragIntegration>, 2> drag_names{
     {{"implicit", terms::DragIntegration::implicit}, {"explicit", terms::DragIntegration::explicit_}}};
 inline constexpr std::array<EnumName<terms::DiffusionForm>, 2> diffusion_names{
     {{"antuono", terms::DiffusionForm::antuono}, {"paper", terms::DiffusionForm::paper}}};
-inline constexpr std::array<EnumName<DrainedGhosts>, 2> drained_ghost_names{
-    {{"effective", DrainedGhosts::effective_stress}, {"total", DrainedGhosts::total_stress}}};
+inline constexpr std::array<EnumName<DrainedGhostsSetting>, 3> drained_ghost_names{
+    {{"auto", DrainedGhostsSetting::automatic},
+     {"effective", DrainedGhostsSetting::effective_stress},
+     {"total", DrainedGhostsSetting::total_stress}}};
 inline constexpr std::array<EnumName<IntegratorKind>, 2> integrator_names{
     {{"verlet", IntegratorKind::velocity_verlet}, {"midpoint", IntegratorKind::midpoint}}};
 
@@ -172,7 +180,7 @@ inline constexpr const auto& names_of(Slip) { return slip_names; }
 inline constexpr const auto& names_of(terms::DragIntegration) { return drag_names; }
 inline constexpr const auto& names_of(terms::DiffusionForm) { return diffusion_names; }
 inline constexpr const auto& names_of(IntegratorKind) { return integrator_names; }
-inline constexpr const auto& names_of(DrainedGhosts) { return drained_ghost_names; }
+inline constexpr const auto& names_of(DrainedGhostsSetting) { return drained_ghost_names; }
 
 template <class E>
 concept ScenarioEnum = requires(E e) { names_of(e); };
@@ -235,8 +243,9 @@ void for_each_field(S& s, F&& f) {
   f("numerics", "threads", s.numerics.threads,
     "worker threads, >= 0; 0 = automatic (one per 500 particles, at most all cores)");
   f("numerics", "drained_ghosts", s.numerics.drained_ghosts,
-    "what the soil ghosts at the drained plate continue: \"effective\" (the effective stress) or \"total\" "
-    "(the total stress; better pore pressure at low conductivity, docs/validation.md)");
+    "what the soil ghosts at the drained plate continue: \"auto\" (the total stress where soil.conductivity is "
+    "below the implicit drag's leak conductivity, else the effective stress), \"effective\" or \"total\" "
+    "(docs/validation.md, \"Low permeability\")");
   f("output", "directory", s.output.directory, "output directory (relative to the working directory)");
   f("output", "profile_times", s.output.profile_times, "times of depth profiles [s], increasing, in [0, end_time]");
   f("output", "profile_spacing", s.output.profile_spacing, "sampling interval of the profiles along depth [m], > 0");

@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <string>
 
 namespace sphmix {
 
@@ -136,8 +137,45 @@ inline double matched_servo_gain(const ConsolidationScenario& s, double dt) {
   return 2.0 * rho_s * s.geometry.spacing / (dt * servo_design(s).impedance);
 }
 
+/// What the soil ghosts at the drained plate continue in a run of `s` with the step `dt`, and
+/// why (for the run's header).
+struct DrainedGhostsPick {
+  DrainedGhosts ghosts = DrainedGhosts::effective_stress;
+  std::string why;
+};
+
+/// numerics.drained_ghosts resolved. "auto": the total stress where the conductivity is below
+/// the implicit drag's leak conductivity k_leak = f n g Δt (DarcyDrag::leak_conductivity:
+/// 5.5e-4 m/s at the paper's step), the effective stress otherwise. Below k_leak the drag is
+/// stiff at the plate, and with the effective stress the skeleton below the plate alternates
+/// row by row and the pore pressure near it comes out low by 16-39 % of the load at
+/// k <= 1e-4 m/s (docs/validation.md, "Low permeability"); with the total stress by 11-13 %, and
+/// converging (3.8 % at k = 1e-6 m/s, Δd = H/40). Above it the total stress does not pay: at
+/// k = 1e-3 m/s the error is 5.0 % with either, and for stiff water at k = 2e-3 m/s the total
+/// stress makes the plate overshoot (12.7 % against 2.9 %). With the explicit drag the step is
+/// already below what the drag allows, so k_leak < k and "auto" keeps the effective stress.
+inline DrainedGhostsPick pick_drained_ghosts(const ConsolidationScenario& s, double dt) {
+  using detail::scenario::format_number;
+  switch (s.numerics.drained_ghosts) {
+    case DrainedGhostsSetting::effective_stress:
+      return {DrainedGhosts::effective_stress, "numerics.drained_ghosts = \"effective\""};
+    case DrainedGhostsSetting::total_stress:
+      return {DrainedGhosts::total_stress, "numerics.drained_ghosts = \"total\""};
+    case DrainedGhostsSetting::automatic:
+      break;
+  }
+  const double leak = terms::DarcyDrag::leak_conductivity(s.soil.porosity, s.water.density, s.soil.grain_density,
+                                                          9.81, dt);
+  const bool total = s.numerics.drag == terms::DragIntegration::implicit && s.soil.conductivity < leak;
+  std::string why = "auto: soil.conductivity = " + format_number(s.soil.conductivity) + " m/s is " +
+                    (total ? "below" : "not below") + " the implicit drag's leak conductivity " + format_number(leak) +
+                    " m/s";
+  if (s.numerics.drag != terms::DragIntegration::implicit) why = "auto: the drag is explicit";
+  return {total ? DrainedGhosts::total_stress : DrainedGhosts::effective_stress, why};
+}
+
 /// Walls, the servo plate and every term of the paper, configured from the scenario. `dt` is
-/// the time step the run will use (for the automatic servo gain).
+/// the time step the run will use (for the automatic servo gain and drained_ghosts = "auto").
 inline ConsolidationStep make_consolidation_step(const ConsolidationScenario& s, double dt) {
   const double w = s.geometry.width;
   const double h = s.geometry.height;
@@ -175,7 +213,7 @@ inline ConsolidationStep make_consolidation_step(const ConsolidationScenario& s,
       terms::WaterViscousStress{}, terms::PorePressureCoupling{}, terms::DarcyDrag(s.numerics.drag), terms::Gravity{});
   step.cfl = s.numerics.cfl;
   step.integrator = s.numerics.integrator;
-  step.drained_ghosts = s.numerics.drained_ghosts;
+  step.drained_ghosts = pick_drained_ghosts(s, dt).ghosts;
   return step;
 }
 

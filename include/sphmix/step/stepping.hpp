@@ -138,15 +138,16 @@ enum class IntegratorKind { midpoint, velocity_verlet };
 
 /// What the soil ghosts made through a drained plane (one that mirrors both phases, the water
 /// ghosts taking −p) continue:
-///  - effective_stress: σ′ alone, as through any wall (the default; every validated figure in
-///    docs/validation.md but its low-permeability rows with "total" is measured with it);
+///  - effective_stress: σ′ alone, as through any wall (the policy's default);
 ///  - total_stress: the total stress σ′ − pI (Mixture::continue_total_stress_through_drained_planes).
-///    At low permeability the default leaves a row-by-row alternating skeleton stress below a
-///    drained plate and the pore pressure near it comes out low by a third of the load at
-///    k = 1e-6 m/s; with total_stress by 13.7 % (docs/validation.md, "Low permeability"). Not
-///    the default: with it the plate carries the pressure's share of the load through the
-///    ghosts, the servo sees the top rows' pressure directly, and for stiff water
-///    (K_f/(nM) = 7) the plate peaked 12.7 % above its target (2.9 % with effective_stress).
+///    At low permeability effective_stress leaves a row-by-row alternating skeleton stress below a
+///    drained plate, and the pore pressure near it comes out low by a third of the load at
+///    k = 1e-6 m/s; with total_stress by 11 % at Δd = H/20 and 3.8 % at H/40 (docs/validation.md,
+///    "Low permeability"). Not for every case: the plate then carries the pressure's share of the
+///    load through the ghosts, the servo sees the top rows' pressure directly, and for stiff water
+///    at k = 2e-3 m/s (K_f/(nM) = 7) the plate peaked 12.7 % above its target (2.9 % with
+///    effective_stress). The consolidation set-up picks between them from the materials and the
+///    step (pick_drained_ghosts, scenario/consolidation_setup.hpp).
 enum class DrainedGhosts { effective_stress, total_stress };
 
 /// Integrator tag: the scheme is chosen at run time (SteppingPolicyWith::integrator, for

@@ -155,7 +155,6 @@ struct DrainedGhostsPick {
 /// stress makes the plate overshoot (12.7 % against 2.9 %). With the explicit drag the step is
 /// already below what the drag allows, so k_leak < k and "auto" keeps the effective stress.
 inline DrainedGhostsPick pick_drained_ghosts(const ConsolidationScenario& s, double dt) {
-  using detail::scenario::format_number;
   switch (s.numerics.drained_ghosts) {
     case DrainedGhostsSetting::effective_stress:
       return {DrainedGhosts::effective_stress, "numerics.drained_ghosts = \"effective\""};
@@ -167,11 +166,15 @@ inline DrainedGhostsPick pick_drained_ghosts(const ConsolidationScenario& s, dou
   const double leak = terms::DarcyDrag::leak_conductivity(s.soil.porosity, s.water.density, s.soil.grain_density,
                                                           9.81, dt);
   const bool total = s.numerics.drag == terms::DragIntegration::implicit && s.soil.conductivity < leak;
-  std::string why = "auto: soil.conductivity = " + format_number(s.soil.conductivity) + " m/s is " +
-                    (total ? "below" : "not below") + " the implicit drag's leak conductivity " + format_number(leak) +
-                    " m/s";
-  if (s.numerics.drag != terms::DragIntegration::implicit) why = "auto: the drag is explicit";
-  return {total ? DrainedGhosts::total_stress : DrainedGhosts::effective_stress, why};
+  std::ostringstream why;
+  why.precision(3);
+  if (s.numerics.drag != terms::DragIntegration::implicit) {
+    why << "auto: the drag is explicit";
+  } else {
+    why << "auto: soil.conductivity = " << s.soil.conductivity << " m/s is " << (total ? "below" : "not below")
+        << " the implicit drag's leak conductivity " << leak << " m/s";
+  }
+  return {total ? DrainedGhosts::total_stress : DrainedGhosts::effective_stress, why.str()};
 }
 
 /// Walls, the servo plate and every term of the paper, configured from the scenario. `dt` is

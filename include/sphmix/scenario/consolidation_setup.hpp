@@ -151,8 +151,8 @@ struct DrainedGhostsPick {
 /// row by row and the pore pressure near it comes out low by 16-39 % of the load at
 /// k <= 1e-4 m/s (docs/validation.md, "Low permeability"); with the total stress by 11-13 %, and
 /// converging (3.8 % at k = 1e-6 m/s, Δd = H/40). Above it the total stress does not pay: at
-/// k = 1e-3 m/s the error is 5.0 % with either, and for stiff water at k = 2e-3 m/s the total
-/// stress makes the plate overshoot (12.7 % against 2.9 %). With the explicit drag the step is
+/// k = 1e-3 m/s it gives 4.2 % against 5.0 % but an outflow 1.057 × Biot's against 1.026, and
+/// for stiff water at k = 2e-3 m/s it makes the plate overshoot (12.7 % against 2.9 %). With the explicit drag the step is
 /// already below what the drag allows, so k_leak < k and "auto" keeps the effective stress.
 inline DrainedGhostsPick pick_drained_ghosts(const ConsolidationScenario& s, double dt) {
   switch (s.numerics.drained_ghosts) {

@@ -273,6 +273,15 @@ TEST_CASE("the paper's assembly keeps a column at rest with the total stress con
   Column col;
   col.drained_ghosts = DrainedGhosts::total_stress;
   check_rest<Assembly::paper, 2>("2-D, paper assembly, total-stress ghosts", col);
+}
+
+// The 3-D column with the total stress: some two minutes under the sanitizers, where the 3-D
+// case above and the 2-D case here step the same code (the fit is dimension-generic and has its
+// own 3-D test), so it is tagged [long] and runs in the release build.
+TEST_CASE("3-D: the paper's assembly keeps a column at rest with the total stress continued through the drained plate",
+          "[boundary][rest][gravity][3d][long]") {
+  Column col;
+  col.drained_ghosts = DrainedGhosts::total_stress;
   col.height = 1.0;
   check_rest<Assembly::paper, 3>("3-D, paper assembly, total-stress ghosts", col);
 }

@@ -54,6 +54,14 @@ install(FILES ${PROJECT_BINARY_DIR}/sphmixConfig.cmake ${PROJECT_BINARY_DIR}/sph
         DESTINATION ${SPHMIX_CMAKE_DIR})
 export(EXPORT sphmixTargets NAMESPACE sphmix:: FILE ${PROJECT_BINARY_DIR}/sphmixTargets.cmake)
 
+# The project's own cases: the consolidation scenario and its TOML reader, the verification
+# cases and their set-ups (examples/scenario, target sphmix::scenario). The examples, tests and
+# benchmarks use them; they are not part of the installed library, and only they need toml++.
+if(SPHMIX_BUILD_TESTS OR SPHMIX_BUILD_EXAMPLES OR SPHMIX_BUILD_BENCHMARKS)
+  find_package(tomlplusplus 3 REQUIRED CONFIG)
+  add_subdirectory(examples/scenario)
+endif()
+
 if(SPHMIX_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -17,7 +17,7 @@ endif()
 
 # One full two-phase step of the paper's assembly, and its terms one by one (docs/performance.md).
 add_executable(bench_step bench_step.cpp)
-target_link_libraries(bench_step PRIVATE sphmix::sphmix sphmix_warnings benchmark::benchmark)
+target_link_libraries(bench_step PRIVATE sphmix::scenario sphmix_warnings benchmark::benchmark)
 if(SPHMIX_BUILD_TESTS)
   add_test(NAME bench_step_smoke
            COMMAND bench_step --benchmark_filter=2D/N:1e3/threads:1 --benchmark_min_time=0.002)

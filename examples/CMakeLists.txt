@@ -1,3 +1,4 @@
+add_subdirectory(column)
 add_subdirectory(consolidation)
 # The verification program has no ctest of its own (its short cases are tests/validation), so
 # the g++ asan preset skips it: it is the project's largest translation unit. The clang-asan

@@ -11,7 +11,8 @@ find_path(SPHMIX_FUZZ_TOMLPP_INCLUDE_DIR toml++/toml.h REQUIRED)
 
 add_executable(fuzz_scenario fuzz_scenario.cpp)
 target_compile_features(fuzz_scenario PRIVATE cxx_std_20)
-target_include_directories(fuzz_scenario PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../include)
+target_include_directories(fuzz_scenario PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../include
+                                             ${CMAKE_CURRENT_SOURCE_DIR}/../examples/scenario/include)
 target_include_directories(fuzz_scenario SYSTEM PRIVATE ${SPHMIX_FUZZ_TOMLPP_INCLUDE_DIR})
 target_link_libraries(fuzz_scenario PRIVATE Eigen3::Eigen)
 # Header-only toml++: its parser is compiled here, with the instrumentation.

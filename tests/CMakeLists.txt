@@ -48,7 +48,8 @@ function(sphmix_add_test_group exe)
   endforeach()
   list(REMOVE_DUPLICATES names)
   add_executable(${exe} ${sources})
-  target_link_libraries(${exe} PRIVATE sphmix::sphmix sphmix_warnings Catch2::Catch2WithMain)
+  # sphmix::scenario brings the library and the project's cases, which many tests build on.
+  target_link_libraries(${exe} PRIVATE sphmix::scenario sphmix_warnings Catch2::Catch2WithMain)
   set_target_properties(${exe} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   foreach(name IN LISTS names)
     sphmix_test_filter(spec ${_sources_of_${name}})
@@ -84,12 +85,14 @@ sphmix_add_test_group(test_unit LABELS unit TESTS
   test_concepts core/test_concepts.cpp
   test_core core/test_positive_part.cpp
   test_step step/test_stepping.cpp
+  test_step step/test_run.cpp
   test_io io/test_atomic_file.cpp
   test_io io/test_csv.cpp
   test_io io/test_vtu.cpp
   test_verification verification/test_biot1d.cpp
   test_verification verification/test_load_history.cpp
-  test_verification verification/test_mandel.cpp)
+  test_verification verification/test_mandel.cpp
+  test_setup setup/test_setup.cpp)
 sphmix_add_test(test_parallel SOURCES parallel/test_determinism.cpp parallel/test_team.cpp parallel/test_governor.cpp
                 LABELS unit)
 # The same determinism checks with OpenMP regions instead of the thread team (the
@@ -112,11 +115,10 @@ sphmix_add_test_group(test_boundary LABELS physics boundary TESTS
   test_boundary_drained_ghosts boundary/test_drained_ghosts.cpp
   test_boundary_slip boundary/test_noslip_walls.cpp)
 
-# What reads scenario files (TOML, toml++ v3; Debian's libtomlplusplus-dev ships the CMake
-# package): the scenario reader, the memory estimate against a built consolidation mixture,
-# checkpoint/restart bit for bit (servo drained plate included), corrupted and truncated
-# checkpoints rejected, blow-up detection and the run watch.
-find_package(tomlplusplus 3 REQUIRED CONFIG)
+# What reads scenario files (TOML, through sphmix::scenario): the scenario reader, the memory
+# estimate against a built consolidation mixture, checkpoint/restart bit for bit (servo drained
+# plate included), corrupted and truncated checkpoints rejected, blow-up detection and the run
+# watch.
 sphmix_add_test_group(test_consolidation LABELS unit TESTS
   test_scenario scenario/test_consolidation_scenario.cpp
   test_scenario scenario/test_toml_text.cpp
@@ -124,7 +126,6 @@ sphmix_add_test_group(test_consolidation LABELS unit TESTS
   test_reliability reliability/test_checkpoint.cpp
   test_reliability reliability/test_health.cpp
   test_reliability reliability/test_watch.cpp)
-target_link_libraries(test_consolidation PRIVATE tomlplusplus::tomlplusplus)
 target_compile_definitions(test_consolidation PRIVATE
   SPHMIX_CONSOLIDATION_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples/consolidation")
 set_tests_properties(test_reliability PROPERTIES LABELS "unit;reliability")
@@ -139,6 +140,5 @@ sphmix_add_test_group(validation LABELS validation TESTS
   validation_oedometer3d validation/test_oedometer3d.cpp
   validation_mandel validation/test_mandel.cpp
   validation_seepage validation/test_seepage.cpp)
-target_link_libraries(validation PRIVATE tomlplusplus::tomlplusplus)
 
 add_subdirectory(meta)

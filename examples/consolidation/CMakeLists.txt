@@ -1,8 +1,7 @@
-find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 
 add_executable(consolidation main.cpp)
-target_link_libraries(consolidation PRIVATE sphmix::sphmix sphmix_warnings tomlplusplus::tomlplusplus CLI11::CLI11)
+target_link_libraries(consolidation PRIVATE sphmix::scenario sphmix_warnings CLI11::CLI11)
 
 if(SPHMIX_BUILD_TESTS)
   # CI's short run of the main job: coarse, shortened end time, same error bound on the

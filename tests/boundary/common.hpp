@@ -2,7 +2,7 @@
 #pragma once
 
 #include <sphmix/kernel/wendland.hpp>
-#include <sphmix/scenario/lattice.hpp>
+#include <sphmix/setup/lattice.hpp>
 #include <sphmix/step/assemblies.hpp>
 
 #include <cmath>

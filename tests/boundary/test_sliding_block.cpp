@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <numbers>
 
 using namespace sphmix;
@@ -146,11 +147,11 @@ void check_stick() {
 }
 
 template <int Dim>
-void check_slide() {
+void check_slide(std::initializer_list<double> penetration_factors) {
   const double mu = 0.3;
   const double theta = 30 * deg;
   REQUIRE(std::tan(theta) > mu);
-  for (const double varsigma : {0.01, 0.2}) {
+  for (const double varsigma : penetration_factors) {
     const auto r = slide<Dim>(theta, mu, varsigma, 0.5, 0.1);
     const double expected = kG * (std::sin(theta) - mu * std::cos(theta));
     const double err = (r.accel - expected) / expected;
@@ -170,7 +171,7 @@ void check_slide() {
 
 TEST_CASE("a block on a plane with tan(theta) <= mu sticks", "[boundary][contact][friction]") { check_stick<2>(); }
 TEST_CASE("a block on a plane with tan(theta) > mu slides at g (sin - mu cos)", "[boundary][contact][friction]") {
-  check_slide<2>();
+  check_slide<2>({0.01, 0.2});
 }
 // In 3-D every particle of this block is within a support of a free face: it held only once
 // the stress divergence was made the adjoint of the velocity gradient (terms.hpp); with the
@@ -182,5 +183,11 @@ TEST_CASE("3-D: a block on a plane sticks when tan(theta) <= mu", "[boundary][co
 }
 TEST_CASE("3-D: a block on a plane slides at g (sin - mu cos) when tan(theta) > mu",
           "[boundary][contact][friction][3d]") {
-  check_slide<3>();
+  check_slide<3>({0.01});
+}
+// The other penetration factor in 3-D: the same code with another number (some 80 s under the
+// sanitizers), so [long].
+TEST_CASE("3-D: a block on a plane slides at g (sin - mu cos) with a penetration factor of 0.2",
+          "[boundary][contact][friction][3d][long]") {
+  check_slide<3>({0.2});
 }

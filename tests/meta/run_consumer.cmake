@@ -19,6 +19,18 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install ${SPHMIX_BINARY_DIR} --prefix
 if(NOT EXISTS ${prefix}/include/sphmix/sphmix.hpp)
   message(FATAL_ERROR "consumer: the install did not put sphmix/sphmix.hpp under ${prefix}/include")
 endif()
+# The library is installed apart from the project's cases: no scenario headers, and no header
+# that needs toml++.
+if(EXISTS ${prefix}/include/sphmix/scenario)
+  message(FATAL_ERROR "consumer: the install holds the project's scenarios (${prefix}/include/sphmix/scenario)")
+endif()
+file(GLOB_RECURSE installed_headers ${prefix}/include/sphmix/*.hpp)
+foreach(header IN LISTS installed_headers)
+  file(STRINGS ${header} toml_lines REGEX "#include[ \t]*[<\"]toml")
+  if(toml_lines)
+    message(FATAL_ERROR "consumer: the installed ${header} includes toml++: ${toml_lines}")
+  endif()
+endforeach()
 
 message(STATUS "consumer: configuring against ${prefix}")
 execute_process(

@@ -7,7 +7,7 @@
 //    surface, where the paper's form pulls the outer rows outwards (Mandel's drained side).
 #include <sphmix/boundary/periodic.hpp>
 #include <sphmix/kernel/wendland.hpp>
-#include <sphmix/scenario/lattice.hpp>
+#include <sphmix/setup/lattice.hpp>
 #include <sphmix/step/assemblies.hpp>
 
 #include <catch2/catch.hpp>

@@ -3,7 +3,7 @@
 // drag), the elastic P-wave speed, and the one-line composition of a stepping policy.
 #include <sphmix/boundary/periodic.hpp>
 #include <sphmix/kernel/wendland.hpp>
-#include <sphmix/scenario/lattice.hpp>
+#include <sphmix/setup/lattice.hpp>
 #include <sphmix/step/assemblies.hpp>
 
 #include <catch2/catch.hpp>

@@ -7,8 +7,9 @@
 
 #include <sphmix/analysis/resources.hpp>
 #include <sphmix/scenario/consolidation.hpp>
-#include <sphmix/scenario/lattice.hpp>
 #include <sphmix/setup/geostatic.hpp>
+#include <sphmix/setup/saturated_box.hpp>
+#include <sphmix/setup/servo.hpp>
 #include <sphmix/step/assemblies.hpp>
 
 #include <cmath>
@@ -28,26 +29,8 @@ using ConsolidationStep = PaperMixtureStep<ConsolidationBoundaries, ChosenIntegr
 template <int Dim>
 StandardMixture<Dim> make_saturated_box(const ConsolidationScenario& s, const Vec<Dim, double>& lo,
                                         const Vec<Dim, double>& hi) {
-  MixtureParameters<Dim> p;
-  p.soil_grain_density = s.soil.grain_density;
-  p.conductivity = s.soil.conductivity;
-  p.water_viscosity = s.water.viscosity;
-  p.gravity = Vec<Dim, double>::Zero();
-  p.gravity[Dim - 1] = -s.numerics.gravity;
-  p.spacing = s.geometry.spacing;
-  StandardMixture<Dim> m(WendlandC2<Dim>(s.smoothing_length()),
-                         LinearElastic<>::from_lame(s.soil.lambda, s.soil.shear_modulus),
-                         TaitWater<>(s.water.density, s.water.sound_speed), p);
-  SaturatedBox<Dim> box;
-  box.lo = lo;
-  box.hi = hi;
-  box.spacing = s.geometry.spacing;
-  box.porosity = s.soil.porosity;
-  box.grain_density = s.soil.grain_density;
-  box.water_density = s.water.density;
-  global_id_t id = 0;
-  fill_saturated_box(box, m.soil, m.water, id);
-  return m;
+  return make_saturated_box<Dim>(s.soil, s.water, BoxLattice<Dim>{lo, hi, s.geometry.spacing, s.geometry.smoothing_ratio},
+                                 s.numerics.gravity);
 }
 
 /// Particles and materials: a saturated layer of superimposed soil and water, at rest, without
@@ -90,51 +73,16 @@ inline RunSize consolidation_run_size(const ConsolidationScenario& s) {
 }
 
 /// Undrained (coupled) wave speed c_u = √((M + K_f/n)/(ρ_s + ρ_f)) of the initial state.
-inline double undrained_wave_speed(const ConsolidationScenario& s) {
-  const double n = s.soil.porosity;
-  const double rho_mix = (1.0 - n) * s.soil.grain_density + n * s.water.density;
-  return std::sqrt((s.constrained_modulus() + s.water_bulk_modulus() / n) / rho_mix);
-}
+inline double undrained_wave_speed(const ConsolidationScenario& s) { return undrained_wave_speed(s.soil, s.water); }
 
-/// The automatic servo of the top plate, from the layer's undrained stiffness and mass per unit
-/// area, k = M_u/H and m = ρ_mix H (M_u = M + K_f/n, c_u = √(M_u/ρ_mix) = H √(k/m)):
-///  - impedance Z = √(k m) = ρ_mix c_u: the plate moves at (σ_g − σ_m)/Z, a dashpot that
-///    absorbs the undrained wave the load sends down (the continuum's reflection coefficient
-///    (Z − ρ_mix c_u)/(Z + ρ_mix c_u) is 0), so the column is loaded in one round trip 2H/c_u
-///    without ringing. A lumped plate + layer oscillator (k, first-mode mass 4m/π²) is
-///    critically damped by 2√(k · 4m/π²) = (4/π) Z, the same to 27 %;
-///  - integral time T_i = Z/k = H/c_u, one transit: the integral makes the dashpot a Maxwell
-///    element (Z in series with a spring Z/T_i = k), which yields at low frequency, so the slow
-///    consolidation settlement no longer costs a stress deficit Z ds/dt;
-///  - feed-forward stiffness k: the plate follows a ramped target at (dσ_g/dt)/k, the
-///    quasi-static undrained rate, instead of lagging by Z (dσ_g/dt)/k = (dσ_g/dt) H/c_u,
-///    with dσ_g/dt averaged over a round trip τ = 2H/c_u, the time the column takes to carry
-///    a change of its top's speed (the rate of the step alone started the plate at full speed
-///    at a ramp's start, and the column answered with Z times that speed at once).
-/// docs/model.md ("Servo plate") derives these and gives the measured responses.
-struct ServoDesign {
-  double impedance;            ///< Z [Pa s/m]
-  double integral_time;        ///< T_i [s]
-  double stiffness;            ///< k [Pa/m]
-  double feed_forward_window;  ///< τ [s]
-};
-
+/// The automatic servo of the top plate (setup/servo.hpp) for the scenario's layer.
 inline ServoDesign servo_design(const ConsolidationScenario& s) {
-  const double n = s.soil.porosity;
-  const double rho_mix = (1.0 - n) * s.soil.grain_density + n * s.water.density;
-  const double c_u = undrained_wave_speed(s);
-  const double k = rho_mix * c_u * c_u / s.geometry.height;  // M_u/H
-  const double z = rho_mix * c_u;
-  return {z, z / k, k, 2.0 * s.geometry.height / c_u};
+  return servo_design(s.soil, s.water, s.geometry.height);
 }
 
-/// Eq. 29's gain α that gives the dashpot impedance Z of servo_design when Σm is the top soil
-/// row's mass ρ_s A Δd: α A Δt/(2Σm) = 1/Z, α = 2 ρ_s Δd/(Δt ρ_mix c_u). (The paper's
-/// α = 0.01 gives a time constant of tens of seconds for this soil.)
+/// Eq. 29's gain matched to the servo's impedance at the step `dt` (setup/servo.hpp).
 inline double matched_servo_gain(const ConsolidationScenario& s, double dt) {
-  const double n = s.soil.porosity;
-  const double rho_s = (1.0 - n) * s.soil.grain_density;
-  return 2.0 * rho_s * s.geometry.spacing / (dt * servo_design(s).impedance);
+  return matched_servo_gain(s.soil, s.water, s.geometry.height, s.geometry.spacing, dt);
 }
 
 /// What the soil ghosts at the drained plate continue in a run of `s` with the step `dt`, and
@@ -194,13 +142,10 @@ inline ConsolidationStep make_consolidation_step(const ConsolidationScenario& s,
   top.friction = s.load.friction;
   top.porous = true;
   top.servo = true;
-  top.servo_gain = s.load.servo_gain > 0 ? s.load.servo_gain : matched_servo_gain(s, dt);
-  if (s.load.servo_gain <= 0) {
-    const ServoDesign d = servo_design(s);
-    top.servo_impedance = d.impedance;
-    top.servo_integral_time = d.integral_time;
-    top.servo_stiffness = d.stiffness;
-    top.servo_feed_forward_window = d.feed_forward_window;
+  if (s.load.servo_gain > 0) {
+    top.servo_gain = s.load.servo_gain;  // eq. 29 as in the paper
+  } else {
+    set_matched_servo<2>(top, s.soil, s.water, s.geometry.height, s.geometry.spacing, dt);
   }
   const double stress = s.load.stress;
   const double ramp = s.load.ramp_time;

@@ -21,7 +21,7 @@
 
 #include <sphmix/analysis/probes.hpp>
 #include <sphmix/scenario/consolidation_setup.hpp>
-#include <sphmix/scenario/phase_walls.hpp>
+#include <sphmix/boundary/phase_walls.hpp>
 #include <sphmix/scenario/verification_setup.hpp>
 #include <sphmix/verification/mandel.hpp>
 

@@ -30,7 +30,7 @@
 #include <sphmix/boundary/inflow_buffer.hpp>
 #include <sphmix/boundary/periodic.hpp>
 #include <sphmix/boundary/plate.hpp>
-#include <sphmix/scenario/phase_walls.hpp>
+#include <sphmix/boundary/phase_walls.hpp>
 #include <sphmix/scenario/verification_setup.hpp>
 
 #include <algorithm>

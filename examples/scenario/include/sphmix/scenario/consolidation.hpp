@@ -17,6 +17,7 @@
 #include <sphmix/boundary/mirror_wall.hpp>
 #include <sphmix/scenario/error.hpp>
 #include <sphmix/scenario/toml_text.hpp>
+#include <sphmix/setup/materials.hpp>
 #include <sphmix/step/stepping.hpp>
 
 #include <toml++/toml.h>
@@ -52,20 +53,10 @@ struct ConsolidationScenario {
     double smoothing_ratio = 1.2;  ///< geometry.smoothing_ratio: h/Δd [-]
     bool operator==(const Geometry&) const = default;
   };
-  struct Soil {
-    double lambda = 5583e3;         ///< soil.lambda: Lamé's λ [Pa]
-    double shear_modulus = 8375e3;  ///< soil.shear_modulus: G = μ [Pa]
-    double grain_density = 2000.0;  ///< soil.grain_density: ρ̃_s [kg/m³]
-    double porosity = 0.33;         ///< soil.porosity: n₀ [-]
-    double conductivity = 0.01;     ///< soil.conductivity: hydraulic conductivity k [m/s]
-    bool operator==(const Soil&) const = default;
-  };
-  struct Water {
-    double density = 1000.0;    ///< water.density: ρ̃_f0 [kg/m³]
-    double sound_speed = 97.5;  ///< water.sound_speed: c_f [m/s], K_f = ρ̃_f0 c_f²
-    double viscosity = 1e-3;    ///< water.viscosity: dynamic viscosity μ_f [Pa s]
-    bool operator==(const Water&) const = default;
-  };
+  /// [soil] and [water]: soil.lambda, soil.shear_modulus, soil.grain_density, soil.porosity,
+  /// soil.conductivity; water.density, water.sound_speed, water.viscosity (setup/materials.hpp).
+  using Soil = SoilMaterial;
+  using Water = WaterMaterial;
   struct Load {
     double stress = 15e3;              ///< load.stress: target plate stress σ [Pa], compressive
     double servo_gain = 0.0;           ///< load.servo_gain: α_cs; 0 = chosen automatically
@@ -118,15 +109,13 @@ struct ConsolidationScenario {
   static constexpr double near_incompressible_stiffness_ratio = 20.0;
 
   /// Poisson's ratio ν = λ / (2(λ + G)).
-  [[nodiscard]] double poisson_ratio() const { return soil.lambda / (2.0 * (soil.lambda + soil.shear_modulus)); }
+  [[nodiscard]] double poisson_ratio() const { return soil.poisson_ratio(); }
   /// Constrained (oedometric, P-wave) modulus M = λ + 2G [Pa].
-  [[nodiscard]] double constrained_modulus() const { return soil.lambda + 2.0 * soil.shear_modulus; }
+  [[nodiscard]] double constrained_modulus() const { return soil.constrained_modulus(); }
   /// Water bulk modulus K_f = ρ̃_f0 c_f² [Pa].
-  [[nodiscard]] double water_bulk_modulus() const { return water.density * water.sound_speed * water.sound_speed; }
+  [[nodiscard]] double water_bulk_modulus() const { return water.bulk_modulus(); }
   /// K_f / (n M): how close the mixture is to incompressible constituents (Terzaghi).
-  [[nodiscard]] double stiffness_ratio() const {
-    return water_bulk_modulus() / (soil.porosity * constrained_modulus());
-  }
+  [[nodiscard]] double stiffness_ratio() const { return sphmix::stiffness_ratio(soil, water); }
   /// Smoothing length h = smoothing_ratio · Δd [m].
   [[nodiscard]] double smoothing_length() const { return geometry.smoothing_ratio * geometry.spacing; }
   /// Target plate stress σ_g(t) [Pa]: linear ramp over load.ramp_time, then constant.

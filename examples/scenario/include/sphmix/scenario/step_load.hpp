@@ -17,7 +17,7 @@
 /// p_base(t) − σ p_step^Biot(z_base, t): it oscillates about zero, and its zero crossings give
 /// the frequency and its half-cycle peaks the logarithmic decrement (verification/oscillation.hpp).
 
-#include <sphmix/scenario/phase_walls.hpp>
+#include <sphmix/boundary/phase_walls.hpp>
 #include <sphmix/scenario/verification_setup.hpp>
 #include <sphmix/verification/biot1d.hpp>
 #include <sphmix/verification/oscillation.hpp>

@@ -1,6 +1,7 @@
 #pragma once
 /// \file
-/// PhaseWalls: ghost walls that can differ between the phases, for the verification cases.
+/// PhaseWalls: ghost walls that can differ between the phases (a free drained surface, a
+/// reservoir at a prescribed pressure), and PhaseGhostBox, such walls with contact plates.
 ///
 /// MirrorWalls mirrors both phases through every plane. Two set-ups need more:
 ///  - a *free, drained surface*: the skeleton has no wall there (it may rise or sink freely,

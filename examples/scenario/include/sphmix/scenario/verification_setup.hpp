@@ -12,7 +12,7 @@
 
 #include <sphmix/scenario/consolidation.hpp>
 #include <sphmix/scenario/consolidation_setup.hpp>
-#include <sphmix/scenario/lattice.hpp>
+#include <sphmix/setup/lattice.hpp>
 #include <sphmix/setup/geostatic.hpp>
 #include <sphmix/step/assemblies.hpp>
 

@@ -1,0 +1,64 @@
+#pragma once
+/// \file
+/// A saturated box of the standard mixture (Wendland C2 kernel, linear elastic soil, Tait
+/// water) from the materials: superimposed soil and water lattices filling [lo, hi] at rest and
+/// stress-free, with the kernel, the constitutive laws and the mixture's parameters set from
+/// the materials. For a layer in its geostatic rest state under gravity, follow with
+/// set_geostatic_state (setup/geostatic.hpp).
+
+#include <sphmix/setup/lattice.hpp>
+#include <sphmix/setup/materials.hpp>
+#include <sphmix/step/assemblies.hpp>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace sphmix {
+
+/// The lattice and kernel of a box: [lo, hi] filled with sites Δd apart, cell-centred (half a
+/// spacing from each face), every extent a whole multiple of Δd; h = smoothing_ratio · Δd.
+template <int Dim>
+struct BoxLattice {
+  Vec<Dim, double> lo = Vec<Dim, double>::Zero();
+  Vec<Dim, double> hi = Vec<Dim, double>::Ones();
+  double spacing = 0.5;          ///< Δd [m], > 0
+  double smoothing_ratio = 1.2;  ///< h/Δd, > 0
+};
+
+/// The saturated box: both phases on the lattice, at rest, stress-free at p = 0, gravity
+/// `gravity` [m/s²] downward along the last axis (0: none). Throws std::invalid_argument naming
+/// what is wrong with the materials or the lattice.
+template <int Dim>
+StandardMixture<Dim> make_saturated_box(const SoilMaterial& soil, const WaterMaterial& water,
+                                        const BoxLattice<Dim>& lattice, double gravity = 0.0) {
+  validate(soil);
+  validate(water);
+  if (!(lattice.spacing > 0) || !std::isfinite(lattice.spacing))
+    throw std::invalid_argument("BoxLattice::spacing must be > 0");
+  if (!(lattice.smoothing_ratio > 0) || !std::isfinite(lattice.smoothing_ratio))
+    throw std::invalid_argument("BoxLattice::smoothing_ratio must be > 0");
+  if (!(gravity >= 0) || !std::isfinite(gravity))
+    throw std::invalid_argument("make_saturated_box: gravity must be >= 0");
+  MixtureParameters<Dim> p;
+  p.soil_grain_density = soil.grain_density;
+  p.conductivity = soil.conductivity;
+  p.water_viscosity = water.viscosity;
+  p.gravity = Vec<Dim, double>::Zero();
+  p.gravity[Dim - 1] = -gravity;
+  p.spacing = lattice.spacing;
+  StandardMixture<Dim> m(WendlandC2<Dim>(lattice.smoothing_ratio * lattice.spacing),
+                         LinearElastic<>::from_lame(soil.lambda, soil.shear_modulus),
+                         TaitWater<>(water.density, water.sound_speed), p);
+  SaturatedBox<Dim> box;
+  box.lo = lattice.lo;
+  box.hi = lattice.hi;
+  box.spacing = lattice.spacing;
+  box.porosity = soil.porosity;
+  box.grain_density = soil.grain_density;
+  box.water_density = water.density;
+  global_id_t id = 0;
+  fill_saturated_box(box, m.soil, m.water, id);
+  return m;
+}
+
+}  // namespace sphmix

@@ -1,5 +1,6 @@
 add_subdirectory(column)
 add_subdirectory(consolidation)
+add_subdirectory(dry_block)
 # The verification program has no ctest of its own (its short cases are tests/validation), so
 # the g++ asan preset skips it: it is the project's largest translation unit. The clang-asan
 # preset (CI) compiles it.

@@ -22,8 +22,10 @@
 ///   terms/water.hpp                 WaterPressureGradient, WaterArtificialPressure, WaterViscousStress
 ///   terms/interphase.hpp            PorePressureCoupling, DarcyDrag
 ///   terms/gravity.hpp               Gravity
+///   terms/damping.hpp               Damping (dynamic relaxation)
 
 #include <sphmix/physics/terms/artificial_viscosity.hpp>
+#include <sphmix/physics/terms/damping.hpp>
 #include <sphmix/physics/terms/force_term.hpp>
 #include <sphmix/physics/terms/gravity.hpp>
 #include <sphmix/physics/terms/interphase.hpp>

@@ -3,7 +3,7 @@
 /// A saturated box of the standard mixture (Wendland C2 kernel, linear elastic soil, Tait
 /// water) from the materials: superimposed soil and water lattices filling [lo, hi] at rest and
 /// stress-free, with the kernel, the constitutive laws and the mixture's parameters set from
-/// the materials. For a layer in its geostatic rest state under gravity, follow with
+/// the materials; or a dry box, the skeleton alone. For a layer in its geostatic rest state under gravity, follow with
 /// set_geostatic_state (setup/geostatic.hpp).
 
 #include <sphmix/setup/lattice.hpp>
@@ -25,12 +25,10 @@ struct BoxLattice {
   double smoothing_ratio = 1.2;  ///< h/Δd, > 0
 };
 
-/// The saturated box: both phases on the lattice, at rest, stress-free at p = 0, gravity
-/// `gravity` [m/s²] downward along the last axis (0: none). Throws std::invalid_argument naming
-/// what is wrong with the materials or the lattice.
+namespace detail::box {
 template <int Dim>
-StandardMixture<Dim> make_saturated_box(const SoilMaterial& soil, const WaterMaterial& water,
-                                        const BoxLattice<Dim>& lattice, double gravity = 0.0) {
+StandardMixture<Dim> make_box(const SoilMaterial& soil, const WaterMaterial& water, const BoxLattice<Dim>& lattice,
+                              double gravity, bool with_water) {
   validate(soil);
   validate(water);
   if (!(lattice.spacing > 0) || !std::isfinite(lattice.spacing))
@@ -56,9 +54,28 @@ StandardMixture<Dim> make_saturated_box(const SoilMaterial& soil, const WaterMat
   box.porosity = soil.porosity;
   box.grain_density = soil.grain_density;
   box.water_density = water.density;
+  box.water = with_water;
   global_id_t id = 0;
   fill_saturated_box(box, m.soil, m.water, id);
   return m;
+}
+}  // namespace detail::box
+
+/// The saturated box: both phases on the lattice, at rest, stress-free at p = 0, gravity
+/// `gravity` [m/s²] downward along the last axis (0: none). Throws std::invalid_argument naming
+/// what is wrong with the materials or the lattice.
+template <int Dim>
+StandardMixture<Dim> make_saturated_box(const SoilMaterial& soil, const WaterMaterial& water,
+                                        const BoxLattice<Dim>& lattice, double gravity = 0.0) {
+  return detail::box::make_box(soil, water, lattice, gravity, true);
+}
+
+/// A dry box: the skeleton alone (no water particles; the soil's conductivity and the water's
+/// equation of state are not used), to be stepped by a dry assembly (DrySoilStep). Its
+/// porosity makes the dry density (1 − n) ρ̃_s.
+template <int Dim>
+StandardMixture<Dim> make_dry_box(const SoilMaterial& soil, const BoxLattice<Dim>& lattice, double gravity = 0.0) {
+  return detail::box::make_box(soil, WaterMaterial{}, lattice, gravity, false);
 }
 
 }  // namespace sphmix

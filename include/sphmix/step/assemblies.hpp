@@ -17,6 +17,15 @@ using PaperMixtureStep =
                        terms::WaterPressureGradient, terms::WaterArtificialViscosity, terms::WaterArtificialPressure,
                        terms::WaterViscousStress, terms::PorePressureCoupling, terms::DarcyDrag, terms::Gravity>;
 
+/// Dry soil alone (no water particles): the skeleton's mass and stress terms, its artificial
+/// viscosity and stress, gravity, and a damping for dynamic relaxation (off until its
+/// coefficient is set: `step.term<terms::Damping>().soil = c`). The stable step is the
+/// skeleton's own P wave's.
+template <class B, class Integrator = VelocityVerlet>
+using DrySoilStep =
+    SteppingPolicyWith<Integrator, B, terms::MassAndPorosity, terms::EffectiveStressRate, terms::EffectiveStressDivergence,
+                       terms::SoilArtificialViscosity, terms::SoilArtificialStress, terms::Gravity, terms::Damping>;
+
 /// The paper's section 4 boundaries: ghost walls and a (servo) contact plate.
 template <int Dim, class T = double>
 using WallsAndPlates = Boundaries<GhostBox<Dim, T>>;

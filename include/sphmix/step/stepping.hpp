@@ -270,21 +270,23 @@ class SteppingPolicyWith {
     const T mod = m.soil_law.p_wave_modulus();
     const T rho_f0 = m.water_eos.reference_density();
     // Coupled undrained wave c_u = √((M + K_f/n)/(ρ_s + ρ_f)), the fastest signal in the
-    // mixture; pure water (no soil) is bounded by c_f.
+    // mixture; pure water (no soil) is bounded by c_f, dry soil (no water) by its own P wave
+    // √(M/ρ_s).
     // The maxima of the squares, then one root each: a correctly rounded √ is monotonic, so
     // this is the same number as the maximum of the roots, without a root per particle.
+    const bool dry = m.water.owned_size() == 0;
     T c2 = T(0);
     for (index_t i = 0; i < m.soil.owned_size(); ++i) {
       const T n = ns[i];
-      const T rho_mix = rs[i] + n * rho_f0;
-      c2 = std::max(c2, (mod + kf / n) / rho_mix);
+      c2 = dry ? std::max(c2, mod / rs[i]) : std::max(c2, (mod + kf / n) / (rs[i] + n * rho_f0));
     }
-    const T c = std::max(m.water_eos.sound_speed(), std::sqrt(c2));
+    const T c = dry ? std::sqrt(c2) : std::max(m.water_eos.sound_speed(), std::sqrt(c2));
     T v2 = T(0);
     for (const auto& v : m.soil.template get<field::Velocity>()) v2 = std::max(v2, T(v.squaredNorm()));
     for (const auto& v : m.water.template get<field::Velocity>()) v2 = std::max(v2, T(v.squaredNorm()));
     const T vmax = std::sqrt(v2);
-    TimeStepChoice out{double(T(cfl) * m.kernel.h() / (c + vmax)), "coupled wave (CFL)"};
+    TimeStepChoice out{double(T(cfl) * m.kernel.h() / (c + vmax)),
+                       dry ? "skeleton wave (CFL)" : m.soil.owned_size() == 0 ? "water wave (CFL)" : "coupled wave (CFL)"};
     auto consider = [&out](double limit, const char* name) {
       if (limit < out.dt) out = {limit, name};
     };

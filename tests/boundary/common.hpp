@@ -1,9 +1,7 @@
 // Shared set-up of the boundary tests: materials, particle blocks and small statistics.
 #pragma once
 
-#include <sphmix/kernel/wendland.hpp>
-#include <sphmix/setup/lattice.hpp>
-#include <sphmix/step/assemblies.hpp>
+#include <sphmix/setup/saturated_box.hpp>
 
 #include <cmath>
 #include <cstddef>
@@ -23,28 +21,16 @@ struct Material {
   [[nodiscard]] double poisson() const { return lambda / (2 * (lambda + shear)); }
 };
 
-/// A mixture with one lattice block [lo, hi] of soil (and water unless `water` is false).
+/// A mixture with one lattice block [lo, hi] of soil (and water unless `water` is false), from
+/// the library's set-up (setup/saturated_box.hpp); `gravity` in any direction (a tilted plane's).
 template <int Dim = 2>
 StandardMixture<Dim> make_block(const Material& mat, double dd, Vec<Dim, double> lo, Vec<Dim, double> hi, bool water,
                                 Vec<Dim, double> gravity = Vec<Dim, double>::Zero()) {
-  MixtureParameters<Dim> p;
-  p.spacing = dd;
-  p.conductivity = mat.conductivity;
-  p.soil_grain_density = kRhoS;
-  p.gravity_for_darcy = kG;
-  p.gravity = gravity;
-  StandardMixture<Dim> m(WendlandC2<Dim>(1.2 * dd), LinearElastic<>::from_lame(mat.lambda, mat.shear),
-                         TaitWater<>(kRhoF, mat.sound_speed), p);
-  SaturatedBox<Dim> b;
-  b.lo = lo;
-  b.hi = hi;
-  b.spacing = dd;
-  b.porosity = kN0;
-  b.grain_density = kRhoS;
-  b.water_density = kRhoF;
-  b.water = water;
-  global_id_t id = 0;
-  fill_saturated_box(b, m.soil, m.water, id);
+  const SoilMaterial soil{mat.lambda, mat.shear, kRhoS, kN0, mat.conductivity};
+  const BoxLattice<Dim> lattice{lo, hi, dd, 1.2};
+  StandardMixture<Dim> m = water ? make_saturated_box<Dim>(soil, WaterMaterial{kRhoF, mat.sound_speed}, lattice)
+                                 : make_dry_box<Dim>(soil, lattice);
+  m.params.gravity = gravity;
   return m;
 }
 

@@ -36,7 +36,7 @@ StandardMixture<Dim> make_box(const SoilMaterial& soil, const WaterMaterial& wat
   if (!(lattice.smoothing_ratio > 0) || !std::isfinite(lattice.smoothing_ratio))
     throw std::invalid_argument("BoxLattice::smoothing_ratio must be > 0");
   if (!(gravity >= 0) || !std::isfinite(gravity))
-    throw std::invalid_argument("make_saturated_box: gravity must be >= 0");
+    throw std::invalid_argument("the box's gravity must be >= 0 (it acts downward along the last axis)");
   MixtureParameters<Dim> p;
   p.soil_grain_density = soil.grain_density;
   p.conductivity = soil.conductivity;

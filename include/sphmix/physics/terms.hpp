@@ -20,7 +20,8 @@
 ///   terms/soil.hpp                  EffectiveStressRate, EffectiveStressDivergence, SoilArtificialStress
 ///   terms/artificial_viscosity.hpp  ArtificialViscosity, SoilArtificialViscosity, WaterArtificialViscosity
 ///   terms/water.hpp                 WaterPressureGradient, WaterArtificialPressure, WaterViscousStress
-///   terms/interphase.hpp            PorePressureCoupling, DarcyDrag
+///   terms/interphase.hpp            PorePressureCoupling (includes darcy_drag.hpp)
+///   terms/darcy_drag.hpp            DarcyDrag
 ///   terms/gravity.hpp               Gravity
 ///   terms/damping.hpp               Damping (dynamic relaxation)
 

@@ -27,6 +27,9 @@
 /// extrapolation). At a corner the hydrostatic shift applies to the reflections through
 /// impermeable walls only, and each permeable reflection then changes the sign.
 /// Water sources that have crossed a permeable wall make no ghost.
+/// Halo particles already there that no wall made (a PeriodicBox's images, when the box is
+/// listed before the walls) are mirrored too, so that along a periodic axis beside a wall the
+/// seam has its corner images and looks like anywhere else along the axis.
 /// A plane may be free-slip whatever the walls' slip (`free_slip`): a contact plate's ghosts
 /// are, since the plate's tangential traction is its contact's friction (Plate::ghost_plane).
 /// A corner image is made through its planes from the last to the first. For fixed walls the
@@ -142,10 +145,16 @@ class MirrorWalls {
   // threads. (Serial, and appended copy by copy, the mirroring was 6 % of the caller's time
   // in a two-thread step of the paper case, the other thread idle; docs/performance.md,
   // "Design choices that matter for speed".)
+  // The sources are the owned particles and the halo particles already there that no wall
+  // made (planes bit-free: a PeriodicBox's images, when it is listed before the walls), so
+  // that a periodic image next to a wall has its mirror image too and the neighbourhood of a
+  // particle at the seam of a periodic axis beside a wall is the same as anywhere along it. An
+  // image of a halo particle records the owned particle behind it and the composed map.
   template <class M, class Set, class Halo, class Extra>
   void mirror(M& m, Set& set, Halo& halo, bool water, Extra&& extra) const {
     const T reach = m.kernel.support_radius();
-    const index_t n = set.owned_size();
+    const index_t owned = set.owned_size();
+    const index_t n = set.size();
     const std::size_t np = planes_.size();
     const auto& xs = set.template get<field::Position>();
     near_.resize(n);
@@ -153,6 +162,11 @@ class MirrorWalls {
     parallel_for(n, [&](index_t i) {
       unsigned near = 0;
       bool outside = false;
+      if (i >= owned && halo.planes[i - owned] != 0u) {  // a wall's image: its images are made already
+        near_[i] = 0;
+        first_[i + 1] = 0;
+        return;
+      }
       for (std::size_t k = 0; k < np; ++k) {
         const T d = (xs[i] - planes_[k].point).dot(planes_[k].normal);
         if (d < reach) near |= 1u << k;
@@ -205,7 +219,10 @@ class MirrorWalls {
         set.copy_to_halo(g, i, xg);
         set.template get<field::Velocity>(g) = vg;
         extra(set, i, g, embed3<Dim, T>(rs) + corner3<Dim, T>(), sign, shift);
-        halo.set(h0 + slot, i, r, subset);
+        if (i < owned)
+          halo.set(h0 + slot, i, r, subset);
+        else
+          halo.set(h0 + slot, halo.source[i - owned], Mat<Dim, T>(r * halo.rotation[i - owned]), subset);
       }
     });
   }

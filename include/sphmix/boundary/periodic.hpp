@@ -4,6 +4,9 @@
 /// a face get halo images shifted by the period (and, near edges and corners, by every
 /// combination of periods), and owned particles that leave the box re-enter on the other side.
 /// Physics code sees the images as ordinary neighbours: no special case anywhere.
+/// Beside ghost walls (MirrorWalls, PhaseWalls, the box handlers) list the periodic box first,
+/// `Boundaries<PeriodicBox<D>, MirrorWalls<D>>`: the walls then mirror its images as well, and
+/// the corner where a periodic seam meets a wall is complete (tests/boundary/test_periodic_walls.cpp).
 
 #include <sphmix/boundary/concepts.hpp>
 #include <sphmix/physics/mixture.hpp>

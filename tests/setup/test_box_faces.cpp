@@ -18,6 +18,8 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <vector>
 
 using namespace sphmix;
 
@@ -181,4 +183,83 @@ TEST_CASE("box faces: an unconfined dry block under a plate carries no lateral s
   CHECK(r.szz == Approx(-sigma).epsilon(0.01));
   CHECK(std::abs(r.sxx) <= 0.02 * sigma);
   CHECK(r.sxx_worst <= 0.05 * sigma);
+}
+
+namespace {
+
+// A saturated column under a porous plate, sides either free-slip walls or periodic, stepped
+// with the paper's terms. With a state that does not vary across the column the two are the
+// same problem: a free-slip wall's images of a laterally uniform row are where the periodic
+// images are, with the same fields (the lattice sits half a spacing from the faces). So every
+// particle's pressure and the plate's displacement must agree to round-off; the periodic
+// seam beside the plate and the base needs its corner images for that.
+template <int Dim>
+struct ColumnState {
+  std::vector<double> pressure;
+  double settlement = 0;
+};
+
+template <int Dim, bool periodic>
+ColumnState<Dim> run_column(int steps) {
+  const SoilMaterial soil;
+  const WaterMaterial water;
+  const double dd = 0.25;
+  Vec<Dim, double> hi = Vec<Dim, double>::Constant(6 * dd);  // wider than two supports (2 × 2.4 Δd)
+  hi[Dim - 1] = 2.5;
+  const BoxLattice<Dim> box{Vec<Dim, double>::Zero(), hi, dd};
+  auto m = make_saturated_box<Dim>(soil, water, box, 0.0);
+  BoxFaces<Dim> faces;
+  for (int d = 0; d + 1 < Dim; ++d) faces.lower(d) = faces.upper(d) = periodic ? face::periodic() : face::wall();
+  faces.upper(Dim - 1) = face::plate(10e3);
+  using B = std::conditional_t<periodic, PeriodicBoxBoundaries<Dim>, BoxBoundaries<Dim>>;
+  using Step = PaperMixtureStep<B, VelocityVerlet>;
+  auto make = [&](double dt) {
+    if constexpr (periodic)
+      return B(make_periodic_box_boundaries<Dim>(faces, box, soil, water, dt));
+    else
+      return B(make_box_boundaries<Dim>(faces, box, soil, water, dt));
+  };
+  const double dt = Step(make(1e-4)).time_step(m).dt;
+  Step step(make(dt));
+  for (int s = 0; s < steps; ++s) step.step(m, dt);
+  ColumnState<Dim> out;
+  for (index_t a = 0; a < m.water.owned_size(); ++a) out.pressure.push_back(m.water.template get<field::Pressure>(a));
+  out.settlement = step.plate(0).displacement();
+  return out;
+}
+
+template <int Dim>
+void check_periodic_column(int steps) {
+  const ColumnState<Dim> walls = run_column<Dim, false>(steps);
+  const ColumnState<Dim> periodic = run_column<Dim, true>(steps);
+  REQUIRE(walls.pressure.size() == periodic.pressure.size());
+  double worst = 0;
+  for (std::size_t a = 0; a < walls.pressure.size(); ++a)
+    worst = std::max(worst, std::abs(walls.pressure[a] - periodic.pressure[a]) / 10e3);
+  INFO("settlement " << walls.settlement << " m with walls, " << periodic.settlement
+                     << " m periodic; largest pressure difference " << worst << " of the load");
+  REQUIRE(walls.settlement > 0);
+  CHECK(std::abs(walls.settlement - periodic.settlement) <= 1e-9 * walls.settlement);
+  CHECK(worst <= 1e-9);
+}
+
+}  // namespace
+
+TEST_CASE("box faces: a periodic column under a plate is the free-slip column", "[setup][faces][periodic]") {
+  SECTION("2-D") { check_periodic_column<2>(300); }
+  SECTION("3-D, periodic along x and y") { check_periodic_column<3>(60); }
+}
+
+TEST_CASE("box faces: a periodic face needs its opposite and the periodic builder", "[setup][faces][periodic]") {
+  const SoilMaterial soil;
+  const Box2 box{Vec<2, double>::Zero(), Vec<2, double>(2, 1), 0.25};
+  BoxFaces<2> faces;
+  faces.lower(0) = face::periodic();
+  CHECK(message_of([&] { (void)make_periodic_box_boundaries<2>(faces, box, soil); }) ==
+        "make_box_boundaries: the lower x face is periodic, but the opposite face is not");
+  faces.upper(0) = face::periodic();
+  CHECK(message_of([&] { (void)make_box_boundaries<2>(faces, box, soil); }) ==
+        "make_box_boundaries: the lower x face is periodic: build the boundaries with make_periodic_box_boundaries "
+        "(PeriodicBoxBoundaries), which adds the periodic images");
+  CHECK(message_of([&] { (void)make_periodic_box_boundaries<2>(faces, box, soil); }).empty());
 }

@@ -2,12 +2,13 @@
 /// \file
 /// The boundaries of an axis-aligned box given face by face: each of its 2·Dim faces is a wall
 /// (free-slip or no-slip, impermeable or drained), a servo-controlled plate carrying a
-/// prescribed normal traction (porous or not), or a free surface. `make_box_boundaries` turns
-/// the list into one PhaseGhostBox (boundary/phase_walls.hpp) whose planes lie on the box's
-/// faces, with the plates' servos matched to the materials (setup/servo.hpp).
-///
-/// Periodic faces are not offered here: a periodic axis has no faces, and its images are made
-/// by a PeriodicBox handler of its own (boundary/periodic.hpp).
+/// prescribed normal traction (porous or not), a free surface, or periodic (both faces of an
+/// axis). `make_box_boundaries` turns the list into one PhaseGhostBox (boundary/phase_walls.hpp)
+/// whose planes lie on the box's faces, with the plates' servos matched to the materials
+/// (setup/servo.hpp). With periodic axes, `make_periodic_box_boundaries` puts a PeriodicBox
+/// (boundary/periodic.hpp) in front of it, so that the walls and plates mirror its images
+/// too (`PeriodicBoxBoundaries`).
+#include <sphmix/boundary/periodic.hpp>
 #include <sphmix/boundary/phase_walls.hpp>
 #include <sphmix/setup/saturated_box.hpp>
 #include <sphmix/setup/servo.hpp>
@@ -24,11 +25,14 @@
 
 namespace sphmix {
 
-enum class FaceType { wall, plate, free_surface };
+enum class FaceType { wall, plate, free_surface, periodic };
 
 /// The boundary pack of a stepping policy whose boundaries are one box given by its faces.
 template <int Dim>
 using BoxBoundaries = Boundaries<PhaseGhostBox<Dim>>;
+/// The same with periodic axes: the periodic images first, then the box's walls and plates.
+template <int Dim>
+using PeriodicBoxBoundaries = Boundaries<PeriodicBox<Dim>, PhaseGhostBox<Dim>>;
 
 /// What one face of the box is. Build it with the functions of namespace `face`.
 struct FaceSpec {
@@ -58,6 +62,9 @@ inline FaceSpec plate(double traction, bool porous = true, double friction = 0.0
 }
 /// No wall: the skeleton's surface is traction-free (and, with water, drained: p = 0).
 inline FaceSpec free_surface() { return {FaceType::free_surface, false, true, {}, 0.0, 0.01}; }
+/// Periodic: particles leaving through this face come back through the opposite one, which
+/// must be periodic too. Needs make_periodic_box_boundaries.
+inline FaceSpec periodic() { return {FaceType::periodic, false, false, {}, 0.0, 0.01}; }
 }  // namespace face
 
 /// The faces of a box, numbered 2·axis + side (side 0 the lower face, 1 the upper). All are
@@ -87,6 +94,20 @@ inline std::string face_name(int dim, std::size_t k) {
   static const char* axes = "xyz";
   return std::string(k % 2 == 0 ? "lower " : "upper ") + axes[k / 2] + " face" +
          (dim == int(k / 2) + 1 ? (k % 2 == 0 ? " (the base)" : " (the top)") : "");
+}
+
+// The axes whose faces are periodic; one periodic face without its opposite is an error.
+template <int Dim>
+std::array<bool, Dim> periodic_axes(const BoxFaces<Dim>& faces) {
+  std::array<bool, Dim> axes{};
+  for (int d = 0; d < Dim; ++d) {
+    const bool lo = faces.lower(d).type == FaceType::periodic, hi = faces.upper(d).type == FaceType::periodic;
+    if (lo != hi)
+      throw std::invalid_argument("make_box_boundaries: the " + face_name(Dim, std::size_t(2 * d + (lo ? 0 : 1))) +
+                                  " is periodic, but the opposite face is not");
+    axes[std::size_t(d)] = lo;
+  }
+  return axes;
 }
 
 template <int Dim>
@@ -135,6 +156,8 @@ PhaseGhostBox<Dim> make_faces(const BoxFaces<Dim>& faces, const BoxLattice<Dim>&
         }
         break;
       }
+      case FaceType::periodic:
+        break;  // no plane: the PeriodicBox in front makes the images
       case FaceType::plate: {
         if (!f.traction) throw std::invalid_argument(where + " is a plate without a traction");
         if (f.no_slip)
@@ -173,15 +196,27 @@ PhaseGhostBox<Dim> make_faces(const BoxFaces<Dim>& faces, const BoxLattice<Dim>&
   // the body (PhaseGhostBox removes it).
   return PhaseGhostBox<Dim>(walls, std::move(plates), any_no_slip ? Slip::none : Slip::free, box.spacing);
 }
+
+// A box without periodic faces; a periodic one here would silently be left open.
+template <int Dim>
+void require_no_periodic(const BoxFaces<Dim>& faces) {
+  for (std::size_t k = 0; k < faces.faces.size(); ++k)
+    if (faces.faces[k].type == FaceType::periodic)
+      throw std::invalid_argument("make_box_boundaries: the " + face_name(Dim, k) +
+                                  " is periodic: build the boundaries with make_periodic_box_boundaries "
+                                  "(PeriodicBoxBoundaries), which adds the periodic images");
+}
 }  // namespace detail::box
 
 /// The boundaries of a saturated box (make_saturated_box) given face by face. `dt` is the time
 /// step the plates' servos are matched to (matched_servo_gain); it is needed only when a face
 /// is a plate. Throws std::invalid_argument naming the face for a face that cannot be built
-/// (a plate without a traction, a no-slip free surface or plate, ...).
+/// (a plate without a traction, a no-slip free surface or plate, a periodic face: see
+/// make_periodic_box_boundaries, ...).
 template <int Dim>
 PhaseGhostBox<Dim> make_box_boundaries(const BoxFaces<Dim>& faces, const BoxLattice<Dim>& box,
                                        const SoilMaterial& soil, const WaterMaterial& water, double dt = 0.0) {
+  detail::box::require_no_periodic(faces);
   return detail::box::make_faces<Dim>(faces, box, soil, &water, dt);
 }
 
@@ -190,7 +225,29 @@ PhaseGhostBox<Dim> make_box_boundaries(const BoxFaces<Dim>& faces, const BoxLatt
 template <int Dim>
 PhaseGhostBox<Dim> make_box_boundaries(const BoxFaces<Dim>& faces, const BoxLattice<Dim>& box,
                                        const SoilMaterial& soil, double dt = 0.0) {
+  detail::box::require_no_periodic(faces);
   return detail::box::make_faces<Dim>(faces, box, soil, nullptr, dt);
+}
+
+/// The boundaries of a box with periodic axes (face::periodic on both faces of each), of a
+/// saturated box: the PeriodicBox over the box's extent, then the other faces as
+/// make_box_boundaries builds them. A plate's area is the box's extent across it.
+template <int Dim>
+PeriodicBoxBoundaries<Dim> make_periodic_box_boundaries(const BoxFaces<Dim>& faces, const BoxLattice<Dim>& box,
+                                                        const SoilMaterial& soil, const WaterMaterial& water,
+                                                        double dt = 0.0) {
+  const std::array<bool, Dim> axes = detail::box::periodic_axes(faces);
+  PhaseGhostBox<Dim> walls = detail::box::make_faces<Dim>(faces, box, soil, &water, dt);
+  return PeriodicBoxBoundaries<Dim>(PeriodicBox<Dim>(box.lo, box.hi, axes), std::move(walls));
+}
+
+/// The same for a dry box.
+template <int Dim>
+PeriodicBoxBoundaries<Dim> make_periodic_box_boundaries(const BoxFaces<Dim>& faces, const BoxLattice<Dim>& box,
+                                                        const SoilMaterial& soil, double dt = 0.0) {
+  const std::array<bool, Dim> axes = detail::box::periodic_axes(faces);
+  PhaseGhostBox<Dim> walls = detail::box::make_faces<Dim>(faces, box, soil, nullptr, dt);
+  return PeriodicBoxBoundaries<Dim>(PeriodicBox<Dim>(box.lo, box.hi, axes), std::move(walls));
 }
 
 }  // namespace sphmix

@@ -580,3 +580,51 @@ TEST_CASE("invalid parameters are rejected", "[verification][biot1d]") {
   CHECK_THROWS_AS(h.add(2.0, kInf), std::invalid_argument);
   CHECK_THROWS_AS(h.compressed(-1.0), std::invalid_argument);
 }
+
+TEST_CASE("cached response at low permeability: the short-time form equals the modal sums", "[verification][biot1d]") {
+  // response(load, t, cache) sums the events younger than T_s H²/c_v in the short-time form
+  // (1 − U(a) = 1 − 2√(c_v a/π)/H) and the older ones in modes; response(load, t) sums all of
+  // them in modes. At k = 1e-6 m/s (c_v = 1.3e-3 m²/s, T_s H²/c_v = 1 560 s) every event of a
+  // run is young; at k = 0.1 the split runs through the history, and a piece straddles it.
+  // Both are exact to round-off. The direct sum's rounding grows with its number of modes N
+  // (up to 10⁴ here), and it cancels the current piece's closed form r₀ H²/(3c_v) against its
+  // modal part (10⁸–10⁹ Pa here at k = 1e-6 m/s): hence (samples + N) ε TV(σ) + 4ε max|r| H²/(3c_v).
+  const double dt = 2e-3;
+  LoadHistory h;
+  Noise noise;
+  h.add(0.0, 0.0);
+  h.add(0.0, 0.5 * kLoad);  // a step at t = 0
+  for (int i = 1; i <= 400; ++i) h.add(i * dt, kLoad * (1.0 - 0.5 * std::exp(-i * dt / 0.2)) + 50.0 * noise());
+  double tv = 0.0, slope = 0.0;
+  for (std::size_t k = 1; k < h.size(); ++k) {
+    const auto &a = h.samples()[k - 1], &b = h.samples()[k];
+    tv += std::abs(b.stress - a.stress);
+    if (b.time > a.time) slope = std::max(slope, std::abs(b.stress - a.stress) / (b.time - a.time));
+  }
+  const double eps = std::numeric_limits<double>::epsilon();
+  for (const double k : {1e-6, 1e-3, 0.1}) {
+    const Biot1D b(kH, kM, kKfPaper, kN, k, kGammaW);
+    Biot1D::ResponseCache cache;
+    for (const double t : {0.001, 0.0105, 0.2, 0.5003, 0.8}) {
+      LoadHistory known;
+      for (const auto& smp : h.samples())
+        if (smp.time <= t) known.add(smp.time, smp.stress);
+      const auto direct = b.response(known, t);
+      const auto cached = b.response(known, t, cache);
+      const double n = double(known.size() + b.terms_for(b.time_factor(t)));
+      const double tol = n * eps * tv + 4.0 * eps * slope * kH * kH / (3.0 * b.consolidation_coefficient());
+      CAPTURE(k, t, b.short_time_factor * kH * kH / b.consolidation_coefficient());
+      CHECK(std::abs(cached.mean_pressure - direct.mean_pressure) <= tol);
+      CHECK(std::abs(cached.settlement - direct.settlement) <= tol * kH / kM);
+    }
+  }
+  // The short-time form against a closed form: a step σ at t = 0 leaves p̄ = Bσ(1 − 2√(c_v t/π)/H).
+  const Biot1D low(kH, kM, kKfPaper, kN, 1e-6, kGammaW);
+  const LoadHistory step = LoadHistory::step(kLoad);
+  Biot1D::ResponseCache cache;
+  for (const double t : {0.01, 1.0, 100.0}) {
+    const double root = std::sqrt(low.consolidation_coefficient() * t / std::numbers::pi);
+    const double expected = low.loading_efficiency() * kLoad * (1.0 - 2.0 * root / kH);
+    CHECK(low.response(step, t, cache).mean_pressure == Approx(expected).epsilon(1e-13));
+  }
+}

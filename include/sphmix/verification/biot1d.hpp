@@ -297,9 +297,38 @@ class Biot1D {
   /// not on the calls before (the blocks are fixed by the sample index), so a restarted run
   /// reproduces it bit for bit. A history shorter than at the last call, or whose sample that
   /// was last then has changed, drops the cache (the same result, at the full cost once).
+  ///
+  /// Events younger than `short_time_factor` H²/c_v are summed in the short-time form instead
+  /// of the modes: while c_v a/H² ≤ T_s the base is not felt, and 1 − U(a) = 1 − 2√(c_v a/π)/H
+  /// to within the image terms, O(e^{−1/T_s}) (e^{−50} for T_s = 0.02). The older events enter
+  /// the modes as the history up to t − a_s decayed over a_s, which only the first
+  /// terms_for(T_s) modes (14) survive. So a row costs O(blocks × 14 + young samples) however
+  /// small c_v t/H² is; summed in modes alone, a layer with k = 1e-6 m/s needed some 10⁴ modes
+  /// a row.
   [[nodiscard]] TopResponse response(const LoadHistory& load, double t, ResponseCache& cache) const {
-    return top(load, t, modes(load, t, cache));
+    detail::require(!std::isnan(t), "Biot1D: time is NaN");
+    const Samples s = load.samples();
+    if (s.empty() || t < s.front().time) return top_from_sum(load, t, 0.0);
+    const double young = short_time_factor * height_ * height_ / cv_;
+    const double split = t - young;
+    double sum = 0.0;
+    if (split >= s.front().time) {
+      const std::size_t terms = terms_for(short_time_factor);
+      const Modes md = modes(load, split, cache, terms);
+      const double rate = cv_ / (height_ * height_);
+      for (std::size_t m = 0; m < terms; ++m) {
+        const double mm = detail::eigenvalue(m);
+        const double lambda = mm * mm * rate;
+        // The full modal amplitude at split (the closed-form parts put back), decayed to t.
+        const double a = (m < md.v.size() ? md.v[m] : 0.0) + md.jump_now + md.slope_now / lambda;
+        sum += 2.0 / (mm * mm) * a * std::exp(-lambda * young);
+      }
+    }
+    return top_from_sum(load, t, sum + short_time_sum(s, t, split));
   }
+
+  /// T_s of response(load, t, cache): events younger than T_s H²/c_v take the short-time form.
+  static constexpr double short_time_factor = 0.02;
 
  private:
   /// The history reduced to modal amplitudes at time t, so that
@@ -332,6 +361,39 @@ class Biot1D {
       const double mm = detail::eigenvalue(m);
       sum += 2.0 / (mm * mm) * md.v[m];
     }
+    return top_from_sum(load, t, sum);
+  }
+
+  // The events after `split` (and the part after it of a piece across it) in the short-time
+  // form: each contributes its load times the mean fraction still in the layer,
+  //   jump J at age a:                  J (1 − κ√a),  κ = 2√(c_v/π)/H,
+  //   piece of slope r over ages [a₁, a₂]: r [(a₂ − a₁) − (2/3) κ (a₂^{3/2} − a₁^{3/2})],
+  // with a₂^{3/2} − a₁^{3/2} = (a₂ − a₁)(a₂ + √(a₁a₂) + a₁)/(√a₂ + √a₁), free of cancellation.
+  [[nodiscard]] double short_time_sum(std::span<const LoadHistory::Sample> s, double t, double split) const {
+    const double kappa = 2.0 * std::sqrt(cv_ / std::numbers::pi) / height_;
+    auto piece = [&](double r, double lo, double hi) {  // the part [lo, hi] of a piece, times in s
+      const double a1 = t - hi, a2 = t - lo;
+      const double r1 = std::sqrt(a1), r2 = std::sqrt(a2);
+      const double d = a2 - a1;
+      return r * (d - (2.0 / 3.0) * kappa * d * (a2 + r1 * r2 + a1) / (r2 + r1));
+    };
+    double sum = 0.0;
+    for (std::size_t jj = samples_until(s, t); jj-- > 0;) {
+      const bool has_piece = jj + 1 < s.size() && s[jj].time < s[jj + 1].time;
+      const double r = has_piece ? (s[jj + 1].stress - s[jj].stress) / (s[jj + 1].time - s[jj].time) : 0.0;
+      if (s[jj].time <= split) {
+        if (has_piece && s[jj + 1].time > split) sum += piece(r, split, std::min(s[jj + 1].time, t));
+        break;
+      }
+      if (has_piece && s[jj].time < t) sum += piece(r, s[jj].time, std::min(s[jj + 1].time, t));
+      const double jump = jump_at(s, jj);
+      if (jump != 0.0) sum += jump * (1.0 - kappa * std::sqrt(t - s[jj].time));
+    }
+    return sum;
+  }
+
+  // settlement, mean pressure and drained volume from Σ = p̄/B.
+  [[nodiscard]] TopResponse top_from_sum(const LoadHistory& load, double t, double sum) const {
     const double s0 = initial_settlement();
     const double sf = final_settlement();
     TopResponse r{};
@@ -445,7 +507,8 @@ class Biot1D {
   // and is complete at t when the end of its last piece, sample (b + 1) S, is before t: all its
   // events are then past. The samples after the last complete block are summed as modes(load,
   // t) sums them all. The number of modes is what modes(load, t) would take.
-  [[nodiscard]] Modes modes(const LoadHistory& load, double t, ResponseCache& c) const {
+  [[nodiscard]] Modes modes(const LoadHistory& load, double t, ResponseCache& c,
+                            std::size_t cap = std::numeric_limits<std::size_t>::max()) const {
     detail::require(!std::isnan(t), "Biot1D: time is NaN");
     Modes md;
     const Samples s = load.samples();
@@ -474,7 +537,7 @@ class Biot1D {
     }
     const double rate = cv_ / (height_ * height_);
     const double newest = events.empty() ? t - c.blocks_[complete - 1].time : events.front().age;
-    const std::size_t terms = terms_for(rate * newest);
+    const std::size_t terms = std::min(cap, terms_for(rate * newest));
     md.v.assign(terms, 0.0);
     for (std::size_t b = 0; b < complete; ++b) {
       ResponseCache::Block& block = c.blocks_[b];

@@ -519,10 +519,12 @@ void register_order() {
 // noise): `direct` sums every sample (Biot1D::response(load, t)), `cached` only those after the
 // last complete block of the ResponseCache, whose blocks the first call reduced (each later
 // block is reduced once, on the row after it completes: 1/64 of a block's cost per sample).
-void BM_reference_row(benchmark::State& state, long samples, bool cached) {
+// At the paper's k = 0.01 m/s and at k = 1e-6 m/s (`k:1e-6`), where c_v t/H² is some 1e-6 and
+// the modal sums need about 10⁴ modes (the cached one takes the short-time form instead).
+void BM_reference_row(benchmark::State& state, long samples, bool cached, double conductivity) {
   namespace v = sphmix::verification;
   const double dt = 8.572e-4;
-  const v::Biot1D biot(10.0, 2.233e7, 1000.0 * 97.5 * 97.5, 0.33, 0.01, 1000.0 * 9.81);
+  const v::Biot1D biot(10.0, 2.233e7, 1000.0 * 97.5 * 97.5, 0.33, conductivity, 1000.0 * 9.81);
   v::LoadHistory load;
   load.reserve(static_cast<std::size_t>(samples));
   std::mt19937_64 rng(7);
@@ -543,11 +545,14 @@ void BM_reference_row(benchmark::State& state, long samples, bool cached) {
 }
 
 void register_reference() {
-  for (long n : {1000L, 10000L, 100000L}) {
-    for (bool cached : {false, true}) {
-      const std::string name = std::string("BM_reference_row/") + (cached ? "cached" : "direct") + "/samples:1e" +
-                               std::to_string(static_cast<int>(std::lround(std::log10(n))));
-      benchmark::RegisterBenchmark(name.c_str(), BM_reference_row, n, cached)->Unit(benchmark::kMicrosecond);
+  for (const double k : {0.01, 1e-6}) {
+    for (long n : {1000L, 10000L, 100000L}) {
+      for (bool cached : {false, true}) {
+        const std::string name = std::string("BM_reference_row/") + (cached ? "cached" : "direct") +
+                                 (k < 0.01 ? "/k:1e-6" : "") + "/samples:1e" +
+                                 std::to_string(static_cast<int>(std::lround(std::log10(n))));
+        benchmark::RegisterBenchmark(name.c_str(), BM_reference_row, n, cached, k)->Unit(benchmark::kMicrosecond);
+      }
     }
   }
 }

@@ -119,7 +119,8 @@ sphmix_add_test_group(test_boundary LABELS physics boundary TESTS
   test_boundary_free_surface boundary/test_free_surface.cpp
   test_box_faces setup/test_box_faces.cpp
   test_boundary_footing boundary/test_footing.cpp
-  test_boundary_periodic_walls boundary/test_periodic_walls.cpp)
+  test_boundary_periodic_walls boundary/test_periodic_walls.cpp
+  test_boundary_periodic_box boundary/test_periodic_box.cpp)
 
 # What reads scenario files (TOML, through sphmix::scenario): the scenario reader, the memory
 # estimate against a built consolidation mixture, checkpoint/restart bit for bit (servo drained

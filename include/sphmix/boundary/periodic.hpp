@@ -13,6 +13,8 @@
 
 #include <array>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace sphmix {
 
@@ -41,35 +43,57 @@ class PeriodicBox {
   }
 
  private:
+  // Per axis, every whole number of periods k ≠ 0 that brings a particle within one support
+  // radius of the box (x + kL in (lo − reach, hi + reach)): ±1 on a box wider than two
+  // supports, more on a narrower one (with one image an axis, a particle that is within reach
+  // of both faces of a narrow box saw only one side's images, and its kernel sums came out
+  // short). Images are made for every choice of one offset on each axis of every non-empty
+  // subset of the axes, subset by subset, so that for wide boxes the order is the ±1 images'.
+  static constexpr int kMaxOffsets = 8;  // a period of at least a quarter of the support radius
   template <class Set, class Halo>
   void images(T reach, Set& set, Halo& halo) const {
+    std::array<int, Dim> periods{};
+    for (int d = 0; d < Dim; ++d) {
+      if (!periodic_[d]) continue;
+      const T len = hi_[d] - lo_[d];
+      if (!(len > T(0) && reach / len < T(kMaxOffsets / 2)))
+        throw std::invalid_argument("PeriodicBox: the period along axis " + std::to_string(d) + " (" +
+                                    std::to_string(double(len)) + " m) is below a quarter of the support radius (" +
+                                    std::to_string(double(reach)) + " m)");
+      periods[d] = 1 + int(std::floor(reach / len));
+    }
     const index_t n = set.owned_size();
     for (index_t i = 0; i < n; ++i) {
       const Vec<Dim, T> x = set.template get<field::Position>(i);
-      // Per axis: shift of −L, 0 or +L needed for an image to reach the other side.
-      std::array<int, Dim> options{};
+      std::array<std::array<int, kMaxOffsets>, Dim> offsets{};
+      std::array<int, Dim> count{};
       for (int d = 0; d < Dim; ++d) {
-        options[d] = 0;
         if (!periodic_[d]) continue;
-        if (x[d] - lo_[d] < reach)
-          options[d] = +1;
-        else if (hi_[d] - x[d] < reach)
-          options[d] = -1;
+        const T len = hi_[d] - lo_[d];
+        for (int k = 1; k <= periods[d]; ++k) {
+          if (x[d] - lo_[d] < reach - T(k - 1) * len) offsets[d][count[d]++] = +k;
+          if (hi_[d] - x[d] < reach - T(k - 1) * len) offsets[d][count[d]++] = -k;
+        }
       }
       for (unsigned subset = 1; subset < (1u << Dim); ++subset) {
         bool valid = true;
-        Vec<Dim, T> shift = Vec<Dim, T>::Zero();
-        for (int d = 0; d < Dim; ++d) {
-          if (!(subset & (1u << d))) continue;
-          if (options[d] == 0) {
-            valid = false;
-            break;
-          }
-          shift[d] = T(options[d]) * (hi_[d] - lo_[d]);
-        }
-        if (valid) {
+        for (int d = 0; d < Dim; ++d) valid = valid && (!(subset & (1u << d)) || count[d] > 0);
+        if (!valid) continue;
+        // An odometer over the chosen axes' offsets.
+        std::array<int, Dim> pick{};
+        while (true) {
+          Vec<Dim, T> shift = Vec<Dim, T>::Zero();
+          for (int d = 0; d < Dim; ++d)
+            if (subset & (1u << d)) shift[d] = T(offsets[d][pick[d]]) * (hi_[d] - lo_[d]);
           set.add_halo_copy(i, x + shift);
           halo.add(i, Mat<Dim, T>::Identity(), 0u);
+          int d = 0;
+          for (; d < Dim; ++d) {
+            if (!(subset & (1u << d))) continue;
+            if (++pick[d] < count[d]) break;
+            pick[d] = 0;
+          }
+          if (d == Dim) break;
         }
       }
     }

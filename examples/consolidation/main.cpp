@@ -36,6 +36,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <numbers>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -351,6 +352,23 @@ int run(const Options& opt) {
   const double kf = s.water_bulk_modulus();
   const verification::Biot1D biot(s.geometry.height, s.constrained_modulus(), kf, s.soil.porosity, s.soil.conductivity,
                                   s.water.density * 9.81);
+  // Where Biot's drained layer stays thinner than a spacing, a particle row carries its cell's
+  // mean: the top row then lies p₀·2√(c_v t/π)/Δd below Biot's pressure at its centre however
+  // exact the drainage, and a pointwise comparison there says more about Δd than about the run.
+  {
+    const double t_end = s.numerics.end_time;
+    const double layer = 2.0 * std::sqrt(biot.consolidation_coefficient() * t_end);
+    if (layer < s.geometry.spacing) {
+      const double share = biot.loading_efficiency() * 2.0 *
+                           std::sqrt(biot.consolidation_coefficient() * t_end / std::numbers::pi) / s.geometry.spacing;
+      std::fprintf(stderr,
+                   "consolidation: note: Biot's drained layer at t = %.3g s, 2 sqrt(c_v t) = %.3g m, is thinner than "
+                   "the spacing %.3g m: the top particle row carries its cell's mean pressure, %.2f %% of the load "
+                   "below Biot's at the row's centre even with exact drainage, so the pressure error near the plate "
+                   "cannot fall below about that at this spacing (docs/validation.md, \"Low permeability\")\n",
+                   t_end, layer, s.geometry.spacing, 100.0 * share);
+    }
+  }
   verification::LoadHistory load;
   // The history rows' Biot reference, folded forward row by row (O(steps) over a run, not
   // O(steps²)); it starts afresh by itself after a restart or a rollback of `load`.

@@ -120,22 +120,21 @@ double spread_of_layer() {
   return row_spread(m, dd);
 }
 
+// The layer with the periodic box listed first is uniform along its rows; with the walls
+// first (corner images missing) it is not.
+template <int D>
+void check_layer() {
+  const double spread = spread_of_layer<D, true>();
+  const double control = spread_of_layer<D, false>();
+  INFO("largest departure from the row mean: " << spread << " (walls listed first: " << control << ")");
+  CHECK(spread <= 1e-10);
+  CHECK(control >= 1e-3);
+}
+
 }  // namespace
 
 TEST_CASE("periodic axes beside ghost walls: a layered state stays uniform along the periodic axes",
           "[boundary][periodic]") {
-  SECTION("2-D, periodic along x between a floor and a ceiling") {
-    const double spread = spread_of_layer<2, true>();
-    const double control = spread_of_layer<2, false>();
-    INFO("largest departure from the row mean: " << spread << " (walls listed first: " << control << ")");
-    CHECK(spread <= 1e-10);
-    CHECK(control >= 1e-3);
-  }
-  SECTION("3-D, periodic along x and y") {
-    const double spread = spread_of_layer<3, true>();
-    const double control = spread_of_layer<3, false>();
-    INFO("largest departure from the row mean: " << spread << " (walls listed first: " << control << ")");
-    CHECK(spread <= 1e-10);
-    CHECK(control >= 1e-3);
-  }
+  SECTION("2-D, periodic along x between a floor and a ceiling") { check_layer<2>(); }
+  SECTION("3-D, periodic along x and y") { check_layer<3>(); }
 }

@@ -506,7 +506,8 @@ class Biot1D {
   // of samples [b S, (b + 1) S) (S = block_samples; collect's numbering 2 b S to 2 (b + 1) S),
   // and is complete at t when the end of its last piece, sample (b + 1) S, is before t: all its
   // events are then past. The samples after the last complete block are summed as modes(load,
-  // t) sums them all. The number of modes is what modes(load, t) would take.
+  // t) sums them all. The number of modes is what modes(load, t) would take, at most `cap`
+  // (response(load, t, cache) needs only the modes that outlive its short-time window).
   [[nodiscard]] Modes modes(const LoadHistory& load, double t, ResponseCache& c,
                             std::size_t cap = std::numeric_limits<std::size_t>::max()) const {
     detail::require(!std::isnan(t), "Biot1D: time is NaN");

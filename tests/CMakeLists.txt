@@ -108,6 +108,7 @@ sphmix_add_test_group(test_physics LABELS physics TESTS
   test_mixture physics/test_mixture.cpp
   test_artificial_stress physics/test_artificial_stress.cpp
   test_drucker_prager physics/test_drucker_prager.cpp
+  test_infinite_slope physics/test_infinite_slope.cpp
   test_water_only step/test_water_only.cpp)
 sphmix_add_test_group(test_boundary LABELS physics boundary TESTS
   test_boundary_sliding boundary/test_sliding_block.cpp

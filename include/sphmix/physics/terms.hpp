@@ -24,11 +24,13 @@
 ///   terms/darcy_drag.hpp            DarcyDrag
 ///   terms/gravity.hpp               Gravity
 ///   terms/damping.hpp               Damping (dynamic relaxation)
+///   terms/hourglass.hpp             SoilHourglassControl (zero-energy modes of the skeleton)
 
 #include <sphmix/physics/terms/artificial_viscosity.hpp>
 #include <sphmix/physics/terms/damping.hpp>
 #include <sphmix/physics/terms/force_term.hpp>
 #include <sphmix/physics/terms/gravity.hpp>
+#include <sphmix/physics/terms/hourglass.hpp>
 #include <sphmix/physics/terms/interphase.hpp>
 #include <sphmix/physics/terms/mass.hpp>
 #include <sphmix/physics/terms/soil.hpp>

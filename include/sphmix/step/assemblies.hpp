@@ -18,13 +18,15 @@ using PaperMixtureStep =
                        terms::WaterViscousStress, terms::PorePressureCoupling, terms::DarcyDrag, terms::Gravity>;
 
 /// Dry soil alone (no water particles): the skeleton's mass and stress terms, its artificial
-/// viscosity and stress, gravity, and a damping for dynamic relaxation (off until its
-/// coefficient is set: `step.term<terms::Damping>().soil = c`). The stable step is the
-/// skeleton's own P wave's.
+/// viscosity and stress, gravity, a damping for dynamic relaxation (off until its coefficient
+/// is set: `step.term<terms::Damping>().soil = c`) and the hourglass control of the skeleton
+/// (ζ = 0.02; 0 switches it off: `step.term<terms::SoilHourglassControl>().zeta`). The stable
+/// step is the skeleton's own P wave's.
 template <class B, class Integrator = VelocityVerlet>
 using DrySoilStep =
     SteppingPolicyWith<Integrator, B, terms::MassAndPorosity, terms::EffectiveStressRate, terms::EffectiveStressDivergence,
-                       terms::SoilArtificialViscosity, terms::SoilArtificialStress, terms::Gravity, terms::Damping>;
+                       terms::SoilArtificialViscosity, terms::SoilArtificialStress, terms::Gravity, terms::Damping,
+                       terms::SoilHourglassControl>;
 
 /// Water alone (no soil particles): the water's mass with δ-SPH, its pressure gradient,
 /// artificial viscosity and pressure, viscous stress, gravity and `terms::Damping`. Where no

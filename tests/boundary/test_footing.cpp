@@ -25,7 +25,7 @@ namespace {
 // The mean bearing pressure over the plateau, as a multiple of c.
 double prandtl_plateau(double dd) {
   using V = Vec<2, double>;
-  const double c = 20e3, b = 1.0, depth = 2 * b, wide = 3 * b, speed = 0.05;
+  const double c = 20e3, b = 1.0, depth = 2 * b, wide = 3 * b, speed = 0.025;
   const SoilMaterial soil;
   const DruckerPrager<> law(LinearElastic<>::from_lame(soil.lambda, soil.shear_modulus),
                             MohrCoulombStrength<>::from_degrees(c, 0, 0));

@@ -117,6 +117,45 @@ TEST_CASE("box faces: each face becomes the plane, plate or surface it names", "
         Approx(rho_s * std::sqrt((soil.lambda + 2 * soil.shear_modulus) / rho_s)).epsilon(1e-14));
 }
 
+// A saturated box's face::free_surface() is a drained free surface for the skeleton, not a
+// wall: its soil ghosts carry the antisymmetric stress −σ′ of their source (σ′ passes through
+// zero on the plane) and the source's velocity, beside a no-slip base as beside a free-slip
+// one. Mirrored as a wall, the ghost would continue σ′ (no-slip) or reflect it (free-slip), and
+// a tilted layer's top row carried the shear of a wall (docs/validation.md, "The infinite
+// slope").
+TEST_CASE("box faces: a saturated box's free surface makes free-surface soil ghosts, not a wall's", "[setup][faces]") {
+  const SoilMaterial soil;
+  const WaterMaterial water;
+  const Box2 box{Vec<2, double>::Zero(), Vec<2, double>(2, 1), 0.25};
+  for (const bool rough : {true, false}) {
+    BoxFaces<2> faces;
+    faces.sides_and_base(face::wall(rough));
+    faces.upper(1) = face::free_surface();
+    auto m = make_saturated_box<2>(soil, water, box);
+    for (index_t i = 0; i < m.soil.owned_size(); ++i) {
+      Mat3<double>& s = m.soil.get<field::EffectiveStress>(i);
+      s << -3000, 700, 0, 700, -5000, 0, 0, 0, -2000;
+      m.soil.get<field::Velocity>(i) = Vec<2, double>(0.01, 0.002);
+    }
+    auto walls = make_box_boundaries<2>(faces, box, soil, water);
+    m.soil.clear_halo();
+    m.soil_halo.clear();
+    walls.soil_halo(m);
+    const index_t owned = m.soil.owned_size();
+    long free_ghosts = 0;
+    for (index_t g = owned; g < m.soil.size(); ++g) {
+      // The top face is plane 3 (lower x, upper x, lower y, upper y); its single mirrors only.
+      if (m.soil_halo.planes[std::size_t(g - owned)] != 1u << 3) continue;
+      const index_t src = m.soil_halo.source[std::size_t(g - owned)];
+      CHECK(m.soil.get<field::EffectiveStress>(g) == -m.soil.get<field::EffectiveStress>(src));
+      CHECK(m.soil.get<field::Velocity>(g) == m.soil.get<field::Velocity>(src));
+      CHECK(m.soil.get<field::Position>(g)[1] == Approx(2 * box.hi[1] - m.soil.get<field::Position>(src)[1]));
+      ++free_ghosts;
+    }
+    CHECK(free_ghosts > 0);
+  }
+}
+
 TEST_CASE("box faces: in 3-D a plate's area is its face's, and errors name the z faces", "[setup][faces]") {
   const SoilMaterial soil;
   const BoxLattice<3> box{Vec<3, double>::Zero(), Vec<3, double>(2, 3, 4), 0.5};

@@ -70,6 +70,60 @@ T remove_passed_water(M& m, const Walls& walls, T removal) {
   });
   return removed;
 }
+/// Soil ghosts made through a free surface (the planes of `free` among the soil walls `walls`):
+/// rebuilt from their source by walking the planes that made them, as MirrorWalls does (in its
+/// order, with the stress reflected through the free-slip walls only), with the free planes
+/// flipping the stress' sign (and leaving the velocity and the geostatic shift alone) instead
+/// of reflecting. Ghosts from `first` on are those the walls have just made.
+template <class M, int Dim, class T>
+void free_surface_ghosts(M& m, index_t first, const MirrorWalls<Dim, T>& walls_of_soil, unsigned free) {
+  const index_t owned = m.soil.owned_size();
+  const Vec<Dim, T> g = m.params.gravity;
+  const T g2 = g.squaredNorm();
+  Mat3<T> gg = Mat3<T>::Zero();
+  if (g2 > T(0)) gg.template topLeftCorner<Dim, Dim>() = g * g.transpose() / g2;
+  const T rho_f0 = m.water_eos.reference_density();
+  const bool saturated = m.water.owned_size() > 0;
+  const auto& walls = walls_of_soil.planes();
+  for (index_t gh = first; gh < m.soil.size(); ++gh) {
+    const unsigned bits = m.soil_halo.planes[gh - owned];
+    if (!(bits & free)) continue;
+    const index_t src = m.soil_halo.source[gh - owned];
+    Vec<Dim, T> x = m.soil.template get<field::Position>(src);
+    Vec<Dim, T> v = m.soil.template get<field::Velocity>(src);
+    Mat<Dim, T> r = Mat<Dim, T>::Identity();
+    Vec<Dim, T> shift = Vec<Dim, T>::Zero();
+    T sign = T(1);
+    for (std::size_t k = walls.size(); k-- > 0;) {
+      if (!(bits & (1u << k))) continue;
+      const auto& pl = walls[k];
+      const T d = (x - pl.point).dot(pl.normal);
+      x -= T(2) * d * pl.normal;
+      if (free & (1u << k)) {
+        sign = -sign;
+        continue;
+      }
+      shift -= T(2) * d * pl.normal;
+      Vec<Dim, T> rel = v - pl.velocity;
+      if (walls_of_soil.slides(pl)) {
+        rel -= T(2) * rel.dot(pl.normal) * pl.normal;
+        r = (Mat<Dim, T>::Identity() - T(2) * pl.normal * pl.normal.transpose()) * r;
+      } else {
+        rel = -rel;
+      }
+      v = pl.velocity + rel;
+    }
+    Mat3<T> r3 = Mat3<T>::Identity();
+    r3.template topLeftCorner<Dim, Dim>() = r;
+    const T rho = m.soil.template get<field::Density>(src);
+    const T n = m.soil.template get<field::Porosity>(src);
+    const T buoyant = saturated ? rho - (T(1) - n) * rho_f0 : rho;
+    m.soil.template get<field::Velocity>(gh) = v;
+    m.soil.template get<field::EffectiveStress>(gh) =
+        sign * (r3 * m.soil.template get<field::EffectiveStress>(src) * r3.transpose() - buoyant * g.dot(shift) * gg);
+    // The halo map keeps the full reflection: it carries geometric fields (kernel corrections).
+  }
+}
 }  // namespace detail
 
 template <int Dim, Scalar T = double>
@@ -138,7 +192,7 @@ class PhaseWalls {
     const index_t first = m.soil.size();
     soil_.soil_halo(m);
     m.permeable_planes = permeable_;
-    if (free_ != 0u) free_surface_ghosts(m, first);
+    if (free_ != 0u) detail::free_surface_ghosts(m, first, soil_, free_);
   }
 
   template <class M>
@@ -162,60 +216,6 @@ class PhaseWalls {
   }
 
  private:
-  // Soil ghosts made through a free surface: rebuilt from their source by walking the planes
-  // that made them, as MirrorWalls does (in its order, with the stress reflected through the
-  // free-slip walls only), with the free planes flipping the stress' sign (and leaving the
-  // velocity and the geostatic shift alone) instead of reflecting.
-  template <class M>
-  void free_surface_ghosts(M& m, index_t first) const {
-    const index_t owned = m.soil.owned_size();
-    const Vec<Dim, T> g = m.params.gravity;
-    const T g2 = g.squaredNorm();
-    Mat3<T> gg = Mat3<T>::Zero();
-    if (g2 > T(0)) gg.template topLeftCorner<Dim, Dim>() = g * g.transpose() / g2;
-    const T rho_f0 = m.water_eos.reference_density();
-    const bool saturated = m.water.owned_size() > 0;
-    const auto& walls = soil_.planes();
-    for (index_t gh = first; gh < m.soil.size(); ++gh) {
-      const unsigned bits = m.soil_halo.planes[gh - owned];
-      if (!(bits & free_)) continue;
-      const index_t src = m.soil_halo.source[gh - owned];
-      Vec<Dim, T> x = m.soil.template get<field::Position>(src);
-      Vec<Dim, T> v = m.soil.template get<field::Velocity>(src);
-      Mat<Dim, T> r = Mat<Dim, T>::Identity();
-      Vec<Dim, T> shift = Vec<Dim, T>::Zero();
-      T sign = T(1);
-      for (std::size_t k = walls.size(); k-- > 0;) {
-        if (!(bits & (1u << k))) continue;
-        const auto& pl = walls[k];
-        const T d = (x - pl.point).dot(pl.normal);
-        x -= T(2) * d * pl.normal;
-        if (free_ & (1u << k)) {
-          sign = -sign;
-          continue;
-        }
-        shift -= T(2) * d * pl.normal;
-        Vec<Dim, T> rel = v - pl.velocity;
-        if (soil_.slides(pl)) {
-          rel -= T(2) * rel.dot(pl.normal) * pl.normal;
-          r = (Mat<Dim, T>::Identity() - T(2) * pl.normal * pl.normal.transpose()) * r;
-        } else {
-          rel = -rel;
-        }
-        v = pl.velocity + rel;
-      }
-      Mat3<T> r3 = Mat3<T>::Identity();
-      r3.template topLeftCorner<Dim, Dim>() = r;
-      const T rho = m.soil.template get<field::Density>(src);
-      const T n = m.soil.template get<field::Porosity>(src);
-      const T buoyant = saturated ? rho - (T(1) - n) * rho_f0 : rho;
-      m.soil.template get<field::Velocity>(gh) = v;
-      m.soil.template get<field::EffectiveStress>(gh) =
-          sign * (r3 * m.soil.template get<field::EffectiveStress>(src) * r3.transpose() - buoyant * g.dot(shift) * gg);
-      // The halo map keeps the full reflection: it carries geometric fields (kernel corrections).
-    }
-  }
-
   void check_pressure(std::size_t k, T p) const {
     const auto& pl = planes_[k];
     if (p != T(0) && (!pl.plane.permeable || !pl.water || pl.soil)) {
@@ -248,7 +248,9 @@ class PhaseWalls {
 /// combines MirrorWalls with plates: the plates' planes follow them every evaluation, both
 /// phases see them, and their corner images with the walls exist. Needed where a set-up has a
 /// plate and a plane that only one phase sees, e.g. Mandel's problem: servo plates on top, a
-/// drained free side (a permeable plane for the water, no wall for the skeleton).
+/// drained free side (a permeable plane for the water, no wall for the skeleton). A wall may be
+/// a drained free surface (PhasePlane::free_surface), made as PhaseWalls makes it: the box
+/// builders' face::free_surface() of a saturated box is such a wall.
 ///
 /// Water that has passed a drained wall (not a plate: a porous plate removes its own) by more
 /// than `removal_distance` is removed and its mass accounted for, as a porous plate does:
@@ -279,6 +281,12 @@ class PhaseGhostBox {
                                     " has a prescribed water pressure; only drained (p = 0) walls are supported here");
       }
       if (p.plane.permeable) permeable_ |= 1u << k;
+      if (p.free_surface) {
+        if (!p.soil || !p.plane.permeable)
+          throw std::invalid_argument("PhaseGhostBox: wall " + std::to_string(k) +
+                                      " is a free surface: it must mirror the soil and be permeable (drained)");
+        free_ |= 1u << k;
+      }
     }
     for (std::size_t k = 0; k < plates_.size(); ++k)
       if (plates_[k].ghost_plane().permeable) permeable_ |= 1u << (walls_.size() + k);
@@ -292,8 +300,10 @@ class PhaseGhostBox {
   template <class M>
   void soil_halo(M& m) {
     sync_planes();
+    const index_t first = m.soil.size();
     soil_.soil_halo(m);
     m.permeable_planes = permeable_;
+    if (free_ != 0u) detail::free_surface_ghosts(m, first, soil_, free_);
   }
   template <class M>
   void water_halo(M& m) const {
@@ -350,6 +360,7 @@ class PhaseGhostBox {
   MirrorWalls<Dim, T> soil_;
   MirrorWalls<Dim, T> water_;
   unsigned permeable_ = 0;
+  unsigned free_ = 0;  // walls that are drained free surfaces (PhasePlane::free_surface)
   T removal_;
   T removed_ = T(0);
 };

@@ -17,10 +17,23 @@ using PaperMixtureStep =
                        terms::WaterPressureGradient, terms::WaterArtificialViscosity, terms::WaterArtificialPressure,
                        terms::WaterViscousStress, terms::PorePressureCoupling, terms::DarcyDrag, terms::Gravity>;
 
+/// The paper's assembly with the skeleton's hourglass control (ζ = 0.05), for a saturated soil
+/// that may reach its strength (a PlasticLaw such as DruckerPrager): at its limit a plastic
+/// skeleton has nothing but this term to resist the zero-energy modes of SPH
+/// (physics/terms/hourglass.hpp). PaperMixtureStep leaves it out: the elastic consolidation
+/// cases are validated without it.
+template <class B, class Integrator = Midpoint>
+using PlasticMixtureStep =
+    SteppingPolicyWith<Integrator, B, terms::MassAndPorosity, terms::DensityDiffusion, terms::EffectiveStressRate,
+                       terms::EffectiveStressDivergence, terms::SoilArtificialViscosity, terms::SoilArtificialStress,
+                       terms::WaterPressureGradient, terms::WaterArtificialViscosity, terms::WaterArtificialPressure,
+                       terms::WaterViscousStress, terms::PorePressureCoupling, terms::DarcyDrag, terms::Gravity,
+                       terms::SoilHourglassControl>;
+
 /// Dry soil alone (no water particles): the skeleton's mass and stress terms, its artificial
 /// viscosity and stress, gravity, a damping for dynamic relaxation (off until its coefficient
 /// is set: `step.term<terms::Damping>().soil = c`) and the hourglass control of the skeleton
-/// (ζ = 0.02; 0 switches it off: `step.term<terms::SoilHourglassControl>().zeta`). The stable
+/// (ζ = 0.05; 0 switches it off: `step.term<terms::SoilHourglassControl>().zeta`). The stable
 /// step is the skeleton's own P wave's.
 template <class B, class Integrator = VelocityVerlet>
 using DrySoilStep =

@@ -28,13 +28,13 @@
 /// velocity field is the wall's reflection of the source's, whose gradient the ghost does not
 /// carry).
 ///
-/// The default ζ = 0.02 is a compromise measured on two plastic cases (docs/validation.md,
-/// "The infinite slope"): on the slope at H/20 ζ = 0.01 left a zigzag of ±1 mm/s on a 3 mm/s
-/// mean flow, 0.02 one of ±0.2 mm/s, 0.1 none (the threshold was right from 0.005 on), while
-/// the term is a viscosity and so adds to the strength of a fast flow: Prandtl's footing,
-/// pushed at 0.05 m/s, read +3.89 % at B/20 without it, +4.39 / +4.71 / +5.68 % at ζ = 0.01 /
-/// 0.02 / 0.1. ζ = 0 switches the term off. Explicit viscous stability asks Δt ≤ 0.125 h²/ν,
-/// 6.25 h/c at ζ = 0.02, far above the P wave's CFL step.
+/// The default ζ = 0.05 is a compromise measured on two plastic cases (docs/validation.md,
+/// "The infinite slope"). On the slope the threshold at H/20 is right from ζ = 0.005 on, but at
+/// H/40 it needs ζ ≥ 0.05 (28.8° at 0.02, 29.9° at 0.05 and 0.1). The term is a viscosity and
+/// so adds to the strength of a fast flow: Prandtl's footing at B/20, pushed at 0.05 m/s, reads
+/// +3.9 % without it and +4.7 / +5.3 / +5.7 % at ζ = 0.02 / 0.05 / 0.1; pushed at 0.025 m/s,
+/// +4.7 % at 0.05. ζ = 0 switches the term off. Explicit viscous stability asks
+/// Δt ≤ 0.125 h²/ν, 2.5 h/c at ζ = 0.05, far above the P wave's CFL step.
 #include <sphmix/physics/mixture.hpp>
 #include <sphmix/physics/terms/force_term.hpp>
 
@@ -49,7 +49,7 @@ namespace terms {
 struct SoilHourglassControl {
   static constexpr const char* name = "soil hourglass control";
   static constexpr TermHooks hooks = TermHooks::time_step_limit;
-  double zeta = 0.02;
+  double zeta = 0.05;
 
   template <class M>
   void accumulate(M& m) const {

@@ -163,11 +163,8 @@ Tilted tilt_saturated(const Layer& layer) {
   return tilt_table(m, step, layer, h);
 }
 
-}  // namespace
-
-TEST_CASE("Infinite slope, dry: a tilted layer slides at its friction angle within 1 degree",
-          "[physics][plasticity][slope]") {
-  for (const double phi : {20.0, 30.0, 40.0}) {
+void check_dry_threshold(double phi) {
+  {
     const Tilted t = tilt(phi, phi, 0.1);
     std::printf("[slope] phi = %g deg, psi = phi, dd = 0.1 m: v = %g m/s at %.3f deg, threshold %.3f deg; "
                 "held at phi - 1 for 1 s: |v| %.3g -> %.3g m/s\n",
@@ -181,8 +178,22 @@ TEST_CASE("Infinite slope, dry: a tilted layer slides at its friction angle with
   }
 }
 
-TEST_CASE("Infinite slope, dry, no dilatancy: the threshold falls to Davis's simple-shear limit",
+}  // namespace
+
+TEST_CASE("Infinite slope, dry: a tilted layer slides at its friction angle within 1 degree",
           "[physics][plasticity][slope]") {
+  check_dry_threshold(30);
+}
+
+// [long] (as the cases below): each tilt takes seconds in release, minutes under the sanitizers.
+TEST_CASE("Infinite slope, dry, phi = 20 and 40 degrees: within 1 degree of phi",
+          "[physics][plasticity][slope][long]") {
+  check_dry_threshold(20);
+  check_dry_threshold(40);
+}
+
+TEST_CASE("Infinite slope, dry, no dilatancy: the threshold falls to Davis's simple-shear limit",
+          "[physics][plasticity][slope][long]") {
   const double phi = 30;
   const DruckerPrager<> law(LinearElastic<>::from_lame(1e7, 1e7), MohrCoulombStrength<>::from_degrees(0, phi, 0));
   // ψ = 0: ε̇ᵖ_zz = 0 needs s_zz = 0, so the in-plane Mohr circle has R = k − 3α σ_c: sin φ′ = 3α,
@@ -197,7 +208,6 @@ TEST_CASE("Infinite slope, dry, no dilatancy: the threshold falls to Davis's sim
   CHECK(t.threshold < phi - 2.0);
 }
 
-// [long]: some 40 s in release.
 TEST_CASE("Infinite slope, dry: the threshold converges as the spacing halves, with the hourglass control",
           "[physics][plasticity][slope][long]") {
   const Tilted coarse = tilt(30, 30, 0.1);
@@ -220,7 +230,7 @@ TEST_CASE("Infinite slope, dry: the threshold converges as the spacing halves, w
 // permeability leaves to stop it (at k = 1e-3 m/s the layer still stood at 38°).
 TEST_CASE("Infinite slope, saturated with seepage parallel to it: it slides at (gamma'/gamma_sat) tan phi within "
           "1 degree",
-          "[physics][plasticity][slope]") {
+          "[physics][plasticity][slope][long]") {
   const SoilMaterial soil = slope_soil(0.1);
   const WaterMaterial water;
   const double n = soil.porosity;
@@ -239,7 +249,6 @@ TEST_CASE("Infinite slope, saturated with seepage parallel to it: it slides at (
 
 // Without dilatancy there is no suction, the permeability does not hold the layer up, and the
 // saturated threshold is Davis's in-plane friction scaled as above: tan β = (γ′/γ_sat) 3α.
-// [long]: some 20 s in release.
 TEST_CASE("Infinite slope, saturated, no dilatancy: Davis's angle scaled by gamma'/gamma_sat, within 1 degree",
           "[physics][plasticity][slope][long]") {
   const SoilMaterial soil = slope_soil(1e-3);

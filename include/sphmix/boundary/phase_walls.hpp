@@ -70,7 +70,8 @@ T remove_passed_water(M& m, const Walls& walls, T removal) {
   });
   return removed;
 }
-/// Soil ghosts made through a free surface (the planes of `free` among the soil walls `walls`):
+
+/// Soil ghosts made through a free surface (the planes of `free` among `walls_of_soil`'s):
 /// rebuilt from their source by walking the planes that made them, as MirrorWalls does (in its
 /// order, with the stress reflected through the free-slip walls only), with the free planes
 /// flipping the stress' sign (and leaving the velocity and the geostatic shift alone) instead
